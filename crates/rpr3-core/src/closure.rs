@@ -186,7 +186,7 @@ impl Robot {
         for i in 0..3 {
             let (th, q) = (s.legs[i][0], s.legs[i][1]);
             let (thd, qd) = (s.leg_rates[i][0], s.leg_rates[i][1]);
-            let (sn, cs) = th.sin_cos();
+            let (sn, cs) = crate::math::sin_cos(th);
             let u = Vec2::new(cs, sn);
             let n = perp(&u);
             let e = self.base()[i] + q * u - (p + arms[i]);

@@ -1193,6 +1193,36 @@ mod tests {
         assert!(
             (solve_spd3(&upper(&m), &b).unwrap() - m.cholesky().unwrap().solve(&b)).norm() < 1e-15
         );
+        // Random SPD matrices `Q·diag(λ)·Qᵀ` of condition numbers up to 10⁸: the error within
+        // a small multiple of cond·ε, as a backward-stable solve gives. (The adjugate, one
+        // division instead of three, was tried and fails this: 400·cond·ε at 10⁸.)
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rand = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for k in 0..2000 {
+            let cond = 10f64.powi(k % 9);
+            let q = Mat3::from_fn(|_, _| rand()).qr().q();
+            let lam = Vec3::new(1.0, cond.sqrt() * (1.0 + rand().abs()), cond);
+            let m = q * Mat3::from_diagonal(&lam) * q.transpose() * (1.0 + 100.0 * rand().abs());
+            let m = 0.5 * (m + m.transpose());
+            let b = Vec3::from_fn(|_, _| rand());
+            let x = m.cholesky().unwrap().solve(&b);
+            // The reference: Cholesky's solution refined three times.
+            let l = m.cholesky().unwrap();
+            let mut z = x;
+            for _ in 0..3 {
+                z += l.solve(&(b - m * z));
+            }
+            let y = solve_spd3(&upper(&m), &b).unwrap();
+            assert!(
+                (y - z).norm() <= 4.0 * cond * f64::EPSILON * z.norm(),
+                "cond {cond:e}: {y} vs {z}"
+            );
+        }
         let indefinite = Mat3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0);
         assert!(solve_spd3(&upper(&indefinite), &b).is_none());
         assert!(solve_spd3(&[f64::NAN, 0.0, 0.0, 1.0, 0.0, 1.0], &b).is_none());

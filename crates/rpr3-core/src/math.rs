@@ -18,10 +18,39 @@ pub type Pose = Vector3<f64>;
 /// A generic fixed-size matrix (used by the report's loop-closure matrices).
 pub type Mat<const R: usize, const C: usize> = SMatrix<f64, R, C>;
 
+/// `(sin x, cos x)`, the one home of the trigonometry on the hot paths (the platform's
+/// rotation, the legs' angles in the 9-coordinate forms).
+///
+/// From the `libm` crate (the Rust port of musl's, itself fdlibm's: error below 1 ulp), not
+/// the platform's `sincos`: it is a plain Rust function linked into the library, with no call
+/// through the dynamic linker nor a save and restore of the rounding mode, and takes about
+/// 60 % of glibc's instructions (73 against 121 per call, `valgrind --tool=callgrind`).
+///
+/// ```
+/// let (s, c) = rpr3_core::math::sin_cos(0.5);
+/// assert!((s - 0.5f64.sin()).abs() <= f64::EPSILON && (c - 0.5f64.cos()).abs() <= f64::EPSILON);
+/// ```
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
+
+/// `atan2(y, x)` in `(−π, π]`, from the `libm` crate for the reason given at [`sin_cos`]
+/// (error below 1 ulp; 106 instructions against glibc's 167).
+///
+/// ```
+/// let a = rpr3_core::math::atan2(-1.0, -1.0);
+/// assert!((a + 0.75 * std::f64::consts::PI).abs() <= 4.0 * f64::EPSILON);
+/// ```
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    libm::atan2(y, x)
+}
+
 /// The planar rotation `R(φ)`.
 #[inline]
 pub fn rotation(phi: f64) -> Mat2 {
-    let (s, c) = phi.sin_cos();
+    let (s, c) = sin_cos(phi);
     Mat2::new(c, -s, s, c)
 }
 
@@ -73,6 +102,49 @@ pub fn centroid(p: &[Vec2; 3]) -> Vec2 {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    /// `|a − b|` in units of the last place of `b` (at least the spacing at 1e-300).
+    fn ulps(a: f64, b: f64) -> f64 {
+        let spacing = (b.abs().max(1e-300) * f64::EPSILON).max(f64::MIN_POSITIVE);
+        (a - b).abs() / spacing
+    }
+
+    /// The libm-backed functions against the platform's (both < 1 ulp from the true value, so
+    /// within 2 ulp of each other) from tiny to huge arguments, and on the special values.
+    #[test]
+    fn trigonometry_agrees_with_the_platform() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut rand = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut worst: f64 = 0.0;
+        for k in 0..200_000 {
+            let scale = 10f64.powi(k % 24 - 8);
+            let x = rand() * scale;
+            let (s, c) = sin_cos(x);
+            // Near a zero of sin or cos the result is tiny: compare in ulps of 1 there.
+            worst = worst.max(ulps(s, x.sin()).min(ulps(s - x.sin() + 1.0, 1.0)));
+            worst = worst.max(ulps(c, x.cos()).min(ulps(c - x.cos() + 1.0, 1.0)));
+            let y = rand() * 10f64.powi(k % 13 - 6);
+            let a = atan2(y, x);
+            assert!(a.abs() <= PI);
+            worst = worst.max(ulps(a, y.atan2(x)));
+        }
+        assert!(worst <= 2.0, "{worst} ulp");
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (s, c) = sin_cos(x);
+            assert!(s.is_nan() && c.is_nan());
+        }
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos(5e-324), (5e-324, 1.0));
+        assert!(atan2(f64::NAN, 1.0).is_nan());
+        assert_eq!(atan2(0.0, -1.0), PI);
+        assert_eq!(atan2(1.0, 0.0), PI / 2.0);
+        assert_eq!(atan2(f64::INFINITY, f64::INFINITY), PI / 4.0);
+    }
 
     #[test]
     fn perp_is_the_derivative_of_the_rotation() {

@@ -85,7 +85,7 @@ impl LegState {
     /// The absolute leg angle `θ_i = atan2(u_y, u_x)` (the base joint), in `(−π, π]`.
     #[inline]
     pub fn angle(&self) -> f64 {
-        self.direction.y.atan2(self.direction.x)
+        crate::math::atan2(self.direction.y, self.direction.x)
     }
 }
 

@@ -104,7 +104,7 @@ impl Robot {
             self.check_leg(i, q)?;
             out.lengths[i] = q;
             out.directions[i] = g / q;
-            out.alpha[i] = g.y.atan2(g.x);
+            out.alpha[i] = crate::math::atan2(g.y, g.x);
             out.gamma[i] = wrap_angle(out.alpha[i] - pose[2]);
             out.platform_anchors[i] = v;
         }
