@@ -172,6 +172,7 @@ fn nullity(m: &Mat<6, 3>, what: &'static str) -> Result<usize, KinematicsError> 
 impl Robot {
     /// The loop closure at a 9-coordinate state (see [`JointClosure`]). Pure arithmetic on
     /// the state: no check (the callers check what they take from users).
+    #[inline]
     pub fn joint_closure(&self, s: &JointState) -> JointClosure {
         let arms = self.arms(s.pose[2]);
         let p = Vec2::new(s.pose[0], s.pose[1]);

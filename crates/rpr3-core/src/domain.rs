@@ -55,6 +55,15 @@ pub const MAX_NEWTON_ITERATIONS: usize = 10_000;
 /// The iteration cap of every SVD rpr3 computes on user-derived data (nalgebra's `try_svd`).
 pub const SVD_MAX_ITERATIONS: usize = 1000;
 
+/// Whether every value is finite with `|v| <= MAX_MAGNITUDE` (`false` for a NaN): the hot
+/// paths' one-pass check, branch-free, before the named checks find the culprit.
+#[inline(always)]
+pub(crate) fn within(values: &[f64]) -> bool {
+    values
+        .iter()
+        .fold(true, |ok, v| ok & (v.abs() <= MAX_MAGNITUDE))
+}
+
 /// `Ok` when `value` is finite and `|value| <= MAX_MAGNITUDE`; else the error naming
 /// `argument[index]`.
 #[inline]

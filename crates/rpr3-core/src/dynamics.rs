@@ -520,6 +520,7 @@ impl Robot {
     /// The pieces of the 9-coordinate forms at a state: per-leg `J̃1` blocks, `J̃2` (6×3), the
     /// diagonal of `B`, the right-hand sides `f_ξ` (legs) and `f_E` (platform) and the
     /// acceleration-level constraint right-hand side `c` (with Baumgarte terms).
+    #[inline(always)]
     fn constrained_terms(
         &self,
         s: &JointState,
@@ -528,21 +529,15 @@ impl Robot {
         stab: &Baumgarte,
     ) -> Result<ConstrainedTerms, KinematicsError> {
         // One pass over the 24 inputs; the named checks only when one fails (the cold path).
-        let all = s
-            .legs
-            .iter()
-            .chain(&s.leg_rates)
-            .flat_map(|v| [v[0], v[1]])
-            .chain(
-                s.pose
-                    .iter()
-                    .chain(s.velocity.iter())
-                    .chain(force.iter())
-                    .chain(wrench.iter())
-                    .copied(),
-            );
-        let within = |ok: bool, v: f64| ok & (v.abs() <= crate::domain::MAX_MAGNITUDE);
-        if !all.fold(true, within) {
+        use crate::domain::within;
+        let legs = |v: &[Vec2; 3]| within(&[v[0].x, v[0].y, v[1].x, v[1].y, v[2].x, v[2].y]);
+        let inside = legs(&s.legs)
+            & legs(&s.leg_rates)
+            & within(s.pose.as_slice())
+            & within(s.velocity.as_slice())
+            & within(force.as_slice())
+            & within(wrench.as_slice());
+        if !inside {
             for i in 0..3 {
                 check_finite("state.legs", &Vec3::new(s.legs[i][0], s.legs[i][1], 0.0))?;
                 check_finite(
@@ -618,6 +613,9 @@ impl Robot {
         let mut dinv = [Mat2::zeros(); 3];
         let mut g = [Vec2::zeros(); 3];
         let mut w = [Vec2::zeros(); 3];
+        // B_i⁻¹ (diagonal), one division per entry, multiplied wherever it is applied.
+        let b_inv: [Vec2; 3] =
+            std::array::from_fn(|i| Vec2::new(1.0 / t.b_diag[i][0], 1.0 / t.b_diag[i][1]));
         // S = B_E + Σ J̃2,iᵀ D_i⁻¹ J̃2,i (upper triangle) and its right-hand side.
         let mut sm = [pm.mass, 0.0, 0.0, pm.mass, 0.0, pm.inertia];
         let mut srhs = Vec3::zeros();
@@ -629,7 +627,7 @@ impl Robot {
             let di = kn * n * n.transpose() + ku * u * u.transpose();
             let wi = Vec2::new(t.j2[(2 * i, 2)], t.j2[(2 * i + 1, 2)]);
             // r_i = J̃1,i B_i⁻¹ f_ξ,i − J̃2,i B_E⁻¹ f_E − c_i.
-            let binv_f = Vec2::new(t.f_xi[i][0] / t.b_diag[i][0], t.f_xi[i][1] / t.b_diag[i][1]);
+            let binv_f = t.f_xi[i].component_mul(&b_inv[i]);
             let ri = t.j1[i] * binv_f
                 - (Vec2::new(fe[0], fe[1]) + fe[2] * wi)
                 - Vec2::new(t.c[2 * i], t.c[2 * i + 1]);
@@ -661,7 +659,7 @@ impl Robot {
         for i in 0..3 {
             let li = g[i] - dinv[i] * (Vec2::new(mu[0], mu[1]) + mu[2] * w[i]);
             let acc = t.f_xi[i] - t.j1[i].transpose() * li;
-            out.legs[i] = Vec2::new(acc.x / t.b_diag[i][0], acc.y / t.b_diag[i][1]);
+            out.legs[i] = acc.component_mul(&b_inv[i]);
             out.reactions[i] = li;
             jt_lambda += Vec3::new(li.x, li.y, w[i].dot(&li));
         }

@@ -319,10 +319,11 @@ struct MinimalModel<'a> {
 
 impl Model<6> for MinimalModel<'_> {
     type Stage = State;
+    #[inline(always)]
     fn platform(&self, y: &SVector<f64, 6>) -> (Pose, Vec3) {
         (Pose::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5]))
     }
-    #[inline]
+    #[inline(always)]
     fn deriv(
         &self,
         y: &SVector<f64, 6>,
@@ -409,6 +410,7 @@ impl JointModel<'_> {
 
 impl Model<18> for JointModel<'_> {
     type Stage = [Vec2; 3];
+    #[inline(always)]
     fn platform(&self, y: &SVector<f64, 18>) -> (Pose, Vec3) {
         (Pose::new(y[6], y[7], y[8]), Vec3::new(y[15], y[16], y[17]))
     }

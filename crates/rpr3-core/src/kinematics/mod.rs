@@ -42,9 +42,7 @@ pub(crate) fn check_q(q: &Vec3) -> Result<(), KinematicsError> {
 /// accepted case costs three of them.
 #[inline(always)]
 pub(crate) fn check_finite(argument: &'static str, v: &Vec3) -> Result<(), KinematicsError> {
-    use crate::domain::MAX_MAGNITUDE;
-    if (v[0].abs() <= MAX_MAGNITUDE) & (v[1].abs() <= MAX_MAGNITUDE) & (v[2].abs() <= MAX_MAGNITUDE)
-    {
+    if crate::domain::within(v.as_slice()) {
         return Ok(());
     }
     out_of_domain(argument, v)
