@@ -89,6 +89,21 @@ macro_rules! with_terms {
 }
 
 impl Robot {
+    /// The entry points' common first step: the named inputs checked (finite, within the
+    /// domain), then the per-state stage at `(pose, velocity)`.
+    #[inline(always)]
+    fn checked_state<const N: usize>(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+        inputs: [(&'static str, &Vec3); N],
+    ) -> Result<State, KinematicsError> {
+        for (argument, v) in inputs {
+            check_finite(argument, v)?;
+        }
+        self.state(pose, velocity)
+    }
+
     /// Leg `i`'s inertia matrix `B_i(q) = [[a + m2 q² − m2 d2 q, 0], [0, m2]]` over `(θ_i, q_i)`,
     /// `a = m1·d1²/3 + m2·d2²/3`.
     #[inline]
@@ -216,8 +231,8 @@ impl Robot {
         velocity: &Vec3,
         wrench: &Vec3,
     ) -> Result<MinimalDynamics, KinematicsError> {
-        check_finite("wrench", wrench)?;
-        Ok(self.minimal_dynamics_at(&self.state(pose, velocity)?, wrench))
+        let s = self.checked_state(pose, velocity, [("wrench", wrench)])?;
+        Ok(self.minimal_dynamics_at(&s, wrench))
     }
 
     /// [`Self::minimal_dynamics`] at a computed [`State`] (`wrench` must be finite).
@@ -279,9 +294,9 @@ impl Robot {
         acceleration: &Vec3,
         force: &Vec3,
     ) -> Result<MotionSummary, KinematicsError> {
-        check_finite("acceleration", acceleration)?;
-        check_finite("force", force)?;
-        Ok(self.motion_summary_at(&self.state(pose, velocity)?, acceleration, force))
+        let inputs = [("acceleration", acceleration), ("force", force)];
+        let s = self.checked_state(pose, velocity, inputs)?;
+        Ok(self.motion_summary_at(&s, acceleration, force))
     }
 
     /// [`Self::motion_summary`] at a computed [`State`].
@@ -323,10 +338,7 @@ impl Robot {
         force: &Vec3,
         wrench: &Vec3,
     ) -> Result<Vec3, KinematicsError> {
-        check_finite("force", force)?;
-        check_finite("wrench", wrench)?;
-        let mut s = State::default();
-        self.state_into(pose, velocity, &mut s)?;
+        let s = self.checked_state(pose, velocity, [("force", force), ("wrench", wrench)])?;
         self.forward_dynamics_at(&s, force, wrench)
     }
 
@@ -426,9 +438,9 @@ impl Robot {
         acceleration: &Vec3,
         wrench: &Vec3,
     ) -> Result<Vec3, KinematicsError> {
-        check_finite("acceleration", acceleration)?;
-        check_finite("wrench", wrench)?;
-        self.inverse_dynamics_at(&self.state(pose, velocity)?, acceleration, wrench)
+        let inputs = [("acceleration", acceleration), ("wrench", wrench)];
+        let s = self.checked_state(pose, velocity, inputs)?;
+        self.inverse_dynamics_at(&s, acceleration, wrench)
     }
 
     /// [`Self::inverse_dynamics`] at a computed [`State`]: `J_Aᵀτ = f` with
@@ -495,9 +507,9 @@ impl Robot {
         acceleration: &Vec3,
         force: &Vec3,
     ) -> Result<[Vec2; 3], KinematicsError> {
-        check_finite("acceleration", acceleration)?;
-        check_finite("force", force)?;
-        Ok(self.reaction_forces_at(&self.state(pose, velocity)?, acceleration, force))
+        let inputs = [("acceleration", acceleration), ("force", force)];
+        let s = self.checked_state(pose, velocity, inputs)?;
+        Ok(self.reaction_forces_at(&s, acceleration, force))
     }
 
     /// [`Self::reaction_forces`] at a computed [`State`].
