@@ -279,6 +279,15 @@ PROBES = {
         1.0,
     ),
     "pendulum_observability.tol": (_obs(xi=[0.35, 4.905, 0.4, 1.2]), 1e-3),
+    # The physical parametrisation's known g (the core's Pendulum::STANDARD_GRAVITY).
+    "pendulum_observability.gravity": (
+        _obs(xi=[1.0, 0.5, 0.1, 0.4, 1.2], parametrization="physical"),
+        1.62,
+    ),
+    "Pendulum.physical.gravity": (
+        lambda kw, tmp: ident.Pendulum.physical(1.0, 0.5, 0.1, **kw),
+        1.62,
+    ),
     "Pendulum.simulate.duration": (
         lambda kw, tmp: ident.Pendulum(0.35, 4.905).simulate(0.3, **kw),
         2.0,

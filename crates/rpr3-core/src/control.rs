@@ -216,6 +216,24 @@ impl<R: Reference> ForceLaw for PdGravity<R> {
 }
 
 /// Limits of the actuator-limited controller.
+///
+/// Build them checked with [`ForceLimits::new`] (explicit bounds) or
+/// [`ForceLimits::from_options`] (a symmetric limit and/or per-side bounds, as the Python
+/// `LimitedOperational(force_limit=…, force_min=…, force_max=…, horizon=…)` takes them):
+///
+/// ```
+/// use rpr3_core::Vec3;
+/// use rpr3_core::control::{ForceLimits, ForceLimitsError};
+/// let lim = ForceLimits::new(Vec3::repeat(-50.0), Vec3::new(50.0, 60.0, 70.0), 0.1).unwrap();
+/// assert_eq!((lim.max[2], lim.horizon), (70.0, 0.1));
+/// // ±100 below, an explicit upper bound.
+/// let mixed = ForceLimits::from_options(Some(100.0), None, Some(Vec3::repeat(20.0)), 0.05)
+///     .unwrap();
+/// assert_eq!((mixed.min[0], mixed.max[0]), (-100.0, 20.0));
+/// let e = ForceLimits::new(Vec3::repeat(1.0), Vec3::zeros(), 0.05).unwrap_err();
+/// assert!(matches!(e, ForceLimitsError::Inverted { .. }));
+/// assert!(e.to_string().starts_with("force_min must be < force_max"));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceLimits {
     /// Lower force bound per actuator.
@@ -223,18 +241,116 @@ pub struct ForceLimits {
     /// Upper force bound per actuator.
     pub max: Vec3,
     /// Look-ahead horizon of the stroke constraint (s): the predicted leg lengths
-    /// `q + q̇ H + ½ q̈ H²` must stay inside the strokes (default 0.05). 0 disables it.
+    /// `q + q̇ H + ½ q̈ H²` must stay inside the strokes (default
+    /// [`ForceLimits::DEFAULT_HORIZON`]). 0 disables it.
     pub horizon: f64,
 }
 
+/// Why [`ForceLimits`] cannot be built; each variant names the argument (the names of
+/// [`ForceLimits::from_options`]: `force_limit`, `force_min`, `force_max`, `horizon`).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ForceLimitsError {
+    /// The symmetric limit is not a finite positive number.
+    #[error("{argument} must be finite and > 0, got {value}")]
+    NotPositive {
+        /// The argument (`force_limit`).
+        argument: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A bound has a non-finite entry.
+    #[error("{argument}[{index}] must be finite, got {value}")]
+    NonFinite {
+        /// The argument (`force_min` or `force_max`).
+        argument: &'static str,
+        /// The entry (actuator).
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// Some actuator's lower bound is not below its upper bound.
+    #[error("force_min must be < force_max, got {min:?} and {max:?}")]
+    Inverted {
+        /// The lower bounds.
+        min: [f64; 3],
+        /// The upper bounds.
+        max: [f64; 3],
+    },
+    /// The horizon is negative or not finite.
+    #[error("horizon must be finite and >= 0, got {value}")]
+    Horizon {
+        /// Its value.
+        value: f64,
+    },
+    /// Neither a symmetric limit nor both bounds were given.
+    #[error("give force_limit, or force_min and force_max")]
+    Missing,
+}
+
 impl ForceLimits {
-    /// Symmetric bounds `±limit` with the default horizon.
+    /// The stroke constraint's default look-ahead horizon (s).
+    pub const DEFAULT_HORIZON: f64 = 0.05;
+
+    /// Symmetric bounds `±limit` with the default horizon (unchecked; see
+    /// [`ForceLimits::from_options`] for the checked form).
     pub fn symmetric(limit: f64) -> Self {
         Self {
             min: Vec3::repeat(-limit),
             max: Vec3::repeat(limit),
-            horizon: 0.05,
+            horizon: Self::DEFAULT_HORIZON,
         }
+    }
+
+    /// Checked limits: every bound finite, `min[i] < max[i]` for each actuator, `horizon`
+    /// finite and `>= 0`. The error names the argument (`force_min`, `force_max`, `horizon`).
+    pub fn new(min: Vec3, max: Vec3, horizon: f64) -> Result<Self, ForceLimitsError> {
+        for (argument, v) in [("force_min", &min), ("force_max", &max)] {
+            if let Some(index) = (0..3).find(|&i| !v[i].is_finite()) {
+                return Err(ForceLimitsError::NonFinite {
+                    argument,
+                    index,
+                    value: v[index],
+                });
+            }
+        }
+        // Both finite here, so `>=` is exactly "not <".
+        if (0..3).any(|i| min[i] >= max[i]) {
+            return Err(ForceLimitsError::Inverted {
+                min: min.into(),
+                max: max.into(),
+            });
+        }
+        if !(horizon.is_finite() && horizon >= 0.0) {
+            return Err(ForceLimitsError::Horizon { value: horizon });
+        }
+        Ok(Self { min, max, horizon })
+    }
+
+    /// Checked limits from a symmetric `force_limit` (`±force_limit`, finite and `> 0`) and/or
+    /// per-side bounds, which override that side: either `force_limit` or both bounds must be
+    /// given ([`ForceLimitsError::Missing`] otherwise). Then as [`ForceLimits::new`].
+    pub fn from_options(
+        force_limit: Option<f64>,
+        force_min: Option<Vec3>,
+        force_max: Option<Vec3>,
+        horizon: f64,
+    ) -> Result<Self, ForceLimitsError> {
+        let (min, max) = match (force_limit, force_min, force_max) {
+            (Some(l), _, _) if !(l.is_finite() && l > 0.0) => {
+                return Err(ForceLimitsError::NotPositive {
+                    argument: "force_limit",
+                    value: l,
+                });
+            }
+            (Some(l), min, max) => (
+                min.unwrap_or(Vec3::repeat(-l)),
+                max.unwrap_or(Vec3::repeat(l)),
+            ),
+            (None, Some(min), Some(max)) => (min, max),
+            (None, _, _) => return Err(ForceLimitsError::Missing),
+        };
+        Self::new(min, max, horizon)
     }
 }
 
@@ -586,6 +702,71 @@ mod tests {
     use crate::error::KinematicsError;
     use crate::reference::report;
     use crate::robot::RobotDescription;
+
+    #[test]
+    fn force_limits_are_checked_and_name_the_argument() {
+        use ForceLimitsError as E;
+        let (lo, hi) = (Vec3::new(-1.0, -2.0, -3.0), Vec3::new(4.0, 5.0, 6.0));
+        let ok = ForceLimits::new(lo, hi, 0.2).unwrap();
+        assert_eq!((ok.min, ok.max, ok.horizon), (lo, hi, 0.2));
+        // Symmetric, and each side overridden on its own.
+        let s = ForceLimits::from_options(Some(7.0), None, None, 0.0).unwrap();
+        assert_eq!((s.min, s.max), (Vec3::repeat(-7.0), Vec3::repeat(7.0)));
+        let s = ForceLimits::from_options(Some(7.0), Some(lo), None, 0.0).unwrap();
+        assert_eq!((s.min, s.max), (lo, Vec3::repeat(7.0)));
+        let s = ForceLimits::from_options(None, Some(lo), Some(hi), 0.0).unwrap();
+        assert_eq!((s.min, s.max), (lo, hi));
+        assert_eq!(
+            ForceLimits::symmetric(3.0).horizon,
+            ForceLimits::DEFAULT_HORIZON
+        );
+        // Every refusal, each naming its argument.
+        let cases = [
+            (
+                ForceLimits::from_options(Some(-1.0), None, None, 0.0),
+                "force_limit",
+            ),
+            (
+                ForceLimits::from_options(Some(f64::NAN), None, None, 0.0),
+                "force_limit",
+            ),
+            (
+                ForceLimits::from_options(None, Some(lo), None, 0.0),
+                "give force_limit",
+            ),
+            (
+                ForceLimits::from_options(None, None, None, 0.0),
+                "give force_limit",
+            ),
+            (
+                ForceLimits::new(Vec3::new(0.0, f64::INFINITY, 0.0), hi, 0.0),
+                "force_min[1]",
+            ),
+            (
+                ForceLimits::new(lo, Vec3::new(1.0, 1.0, f64::NAN), 0.0),
+                "force_max[2]",
+            ),
+            (
+                ForceLimits::new(hi, lo, 0.0),
+                "force_min must be < force_max",
+            ),
+            // Equal bounds leave no room: refused too.
+            (
+                ForceLimits::new(lo, Vec3::new(4.0, -2.0, 6.0), 0.0),
+                "force_min must be < force_max",
+            ),
+            (ForceLimits::new(lo, hi, -0.1), "horizon"),
+            (ForceLimits::new(lo, hi, f64::INFINITY), "horizon"),
+        ];
+        for (r, name) in cases {
+            let e = r.unwrap_err();
+            assert!(e.to_string().starts_with(name), "{e} should name {name}");
+        }
+        assert!(matches!(
+            ForceLimits::new(hi, lo, 0.0),
+            Err(E::Inverted { .. })
+        ));
+    }
 
     #[test]
     fn joint_ct_imposes_the_commanded_joint_acceleration() {

@@ -625,7 +625,7 @@ pub struct PyLimited {
 #[pymethods]
 impl PyLimited {
     #[new]
-    #[pyo3(signature = (model, reference, force_limit=None, kp=None, kv=None, *, force_min=None, force_max=None, horizon=ForceLimits::symmetric(1.0).horizon), text_signature = "(model, reference, force_limit=None, kp=None, kv=None, *, force_min=None, force_max=None, horizon=0.05)")]
+    #[pyo3(signature = (model, reference, force_limit=None, kp=None, kv=None, *, force_min=None, force_max=None, horizon=ForceLimits::DEFAULT_HORIZON), text_signature = "(model, reference, force_limit=None, kp=None, kv=None, *, force_min=None, force_max=None, horizon=0.05)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -640,35 +640,10 @@ impl PyLimited {
     ) -> PyResult<Self> {
         let r = to_reference(py, &reference)?;
         let g = gains_or_default(kp, kv)?;
-        let mut lim = match force_limit {
-            Some(l) if l.is_finite() && l > 0.0 => ForceLimits::symmetric(l),
-            Some(l) => {
-                return Err(value(format!(
-                    "force_limit must be finite and > 0, got {l}"
-                )));
-            }
-            None if force_min.is_some() && force_max.is_some() => ForceLimits::symmetric(1.0),
-            None => return Err(value("give force_limit, or force_min and force_max")),
-        };
-        if let Some(m) = &force_min {
-            lim.min = vec3(m, "force_min")?;
-        }
-        if let Some(m) = &force_max {
-            lim.max = vec3(m, "force_max")?;
-        }
-        if (0..3).any(|i| !(lim.min[i] < lim.max[i])) {
-            return Err(value(format!(
-                "force_min must be < force_max, got {:?} and {:?}",
-                lim.min.as_slice(),
-                lim.max.as_slice()
-            )));
-        }
-        if !(horizon.is_finite() && horizon >= 0.0) {
-            return Err(value(format!(
-                "horizon must be finite and >= 0, got {horizon}"
-            )));
-        }
-        lim.horizon = horizon;
+        let force_min = force_min.map(|m| vec3(&m, "force_min")).transpose()?;
+        let force_max = force_max.map(|m| vec3(&m, "force_max")).transpose()?;
+        let lim = ForceLimits::from_options(force_limit, force_min, force_max, horizon)
+            .map_err(crate::errors::force_limits)?;
         let inner = core::control::OperationalComputedTorque {
             model: model.inner.clone(),
             reference: Shared(r.clone_ref(py)),

@@ -212,6 +212,12 @@ pub fn control(e: ControlError) -> PyErr {
     }
 }
 
+/// Force limits that cannot be built → `ValueError` naming the argument (`force_limit`,
+/// `force_min`, `force_max` or `horizon`).
+pub fn force_limits(e: core::control::ForceLimitsError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
 /// Invalid CLIK settings → `ValueError`.
 pub fn clik(e: core::ClikError) -> PyErr {
     PyValueError::new_err(e.to_string())

@@ -181,7 +181,7 @@ impl PyObservability {
 /// ValueError for a ``xi`` of the wrong length or not finite, an unknown parametrization,
 /// an ``order`` out of range or a ``tol`` outside (0, 1).
 #[pyfunction]
-#[pyo3(signature = (xi, tau=input().tau, tau_dot=input().tau_dot, parametrization="linear", autonomous=observability().autonomous, *, tau_ddot=input().tau_ddot, gravity=9.81, order=None, tol=observability().tolerance), text_signature = "(xi, tau=1.0, tau_dot=0.0, parametrization='linear', autonomous=False, *, tau_ddot=0.0, gravity=9.81, order=None, tol=1e-09)")]
+#[pyo3(signature = (xi, tau=input().tau, tau_dot=input().tau_dot, parametrization="linear", autonomous=observability().autonomous, *, tau_ddot=input().tau_ddot, gravity=core::Pendulum::STANDARD_GRAVITY, order=None, tol=observability().tolerance), text_signature = "(xi, tau=1.0, tau_dot=0.0, parametrization='linear', autonomous=False, *, tau_ddot=0.0, gravity=9.81, order=None, tol=1e-09)")]
 #[allow(clippy::too_many_arguments)]
 fn pendulum_observability(
     py: Python<'_>,
@@ -278,7 +278,7 @@ impl PyPendulum {
     /// gravity g (m/s²). Raises ValueError for m ≤ 0, I_z1 < 0, m·d² + I_z1 = 0 or a
     /// non-finite value.
     #[staticmethod]
-    #[pyo3(signature = (mass, distance, inertia, gravity=9.81))]
+    #[pyo3(signature = (mass, distance, inertia, gravity=core::Pendulum::STANDARD_GRAVITY), text_signature = "(mass, distance, inertia, gravity=9.81)")]
     fn physical(
         py: Python<'_>,
         mass: f64,

@@ -18,6 +18,17 @@ pub struct Pendulum {
 }
 
 impl Pendulum {
+    /// The standard gravity (m/s²) the physical parametrisation assumes unless told otherwise:
+    /// the default `g` of [`Pendulum::physical`]'s callers (the Python bindings' `gravity=`)
+    /// and of [`Parametrization::Physical`](super::Parametrization::Physical).
+    ///
+    /// ```
+    /// use rpr3_core::ident::Pendulum;
+    /// let p = Pendulum::physical(2.0, 0.5, 0.0, Pendulum::STANDARD_GRAVITY).unwrap();
+    /// assert_eq!(p.pi2(), 2.0 * 9.81 * 0.5);
+    /// ```
+    pub const STANDARD_GRAVITY: f64 = 9.81;
+
     /// From the linear parameters: `π1 > 0` (the inertia about the joint), `π2` finite.
     pub fn new(pi1: f64, pi2: f64) -> Result<Self, IdentError> {
         check_positive("pi1", pi1)?;

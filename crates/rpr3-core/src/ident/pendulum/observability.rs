@@ -13,7 +13,8 @@ pub enum Parametrization {
     /// `ξ = (m, d, I_z1, θ, θ̇)` with `g` known: `ξ̇5 = (τ − g·ξ1·ξ2·cos ξ4)/(ξ1·ξ2² + ξ3)`,
     /// `y = ξ4`.
     Physical {
-        /// The gravity `g` (known).
+        /// The gravity `g` (known; the bindings' default is
+        /// [`Pendulum::STANDARD_GRAVITY`](super::Pendulum::STANDARD_GRAVITY)).
         gravity: f64,
     },
 }
