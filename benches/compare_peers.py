@@ -28,7 +28,6 @@ import os
 import platform
 import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -39,25 +38,16 @@ import mujoco  # noqa: E402
 import peers  # noqa: E402
 import pinocchio as pin  # noqa: E402
 import rpr3  # noqa: E402
+from _timing import wall_times  # noqa: E402
 
-BEST: dict[str, float] = {}
 
+def per_call(fn, n: int, repeats: int, warmups: int = 1) -> tuple[float, float]:
+    """(median, fastest) over repeats of fn() (one pass over n states), per state, in seconds.
 
-def per_call(fn, n: int, repeats: int, warmups: int = 1) -> float:
-    """Median over repeats of fn() (one pass over n states), per state, in seconds.
-
-    The fastest pass is kept too (BEST[fn.__name__]): on a shared machine it is the steadier
-    figure; the table shows both.
+    On a shared machine the fastest pass is the steadier figure; the table shows both.
     """
-    for _ in range(warmups):
-        fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    BEST[fn.__name__] = min(times) / n
-    return statistics.median(times) / n
+    times = wall_times(fn, repeats, warmups)
+    return statistics.median(times) / n, min(times) / n
 
 
 def cpu_model() -> str:
@@ -125,19 +115,18 @@ def main() -> None:
 
     rows: list[tuple[str, float, float, str]] = []  # (name, median, best per state, kind)
 
+    def timed(name: str, fn, kind: str) -> float:
+        """Time fn (one pass over the n states), add its row; the median per state."""
+        median, best = per_call(fn, n, reps)
+        rows.append((name, median, best, kind))
+        return median
+
     # --- Python loop overhead -----------------------------------------------------------------
     def empty_loop():
         for i in range(n):
             X[i], V[i], F[i]
 
-    rows.append(
-        (
-            "Python loop + 3 row views (overhead)",
-            per_call(empty_loop, n, reps),
-            BEST["empty_loop"],
-            "ref",
-        )
-    )
+    timed("Python loop + 3 row views (overhead)", empty_loop, "ref")
 
     # --- Pinocchio ----------------------------------------------------------------------------
     model, data = P.model, P.data
@@ -156,25 +145,9 @@ def main() -> None:
         for x, v, f in zip(X, V, F):
             P.forward_dynamics(x, v, f)
 
-    rows.append(
-        ("Pinocchio constraintDynamics", per_call(pin_solve, n, reps), BEST["pin_solve"], "peer")
-    )
-    rows.append(
-        (
-            "Pinocchio state conversion (rpr3 kinematics)",
-            per_call(pin_convert, n, reps),
-            BEST["pin_convert"],
-            "conv",
-        )
-    )
-    rows.append(
-        (
-            "Pinocchio end to end (convert + solve + map)",
-            per_call(pin_full, n, reps),
-            BEST["pin_full"],
-            "conv",
-        )
-    )
+    timed("Pinocchio constraintDynamics", pin_solve, "peer")
+    timed("Pinocchio state conversion (rpr3 kinematics)", pin_convert, "conv")
+    timed("Pinocchio end to end (convert + solve + map)", pin_full, "conv")
 
     # --- MuJoCo -------------------------------------------------------------------------------
     mm, md = M.model, M.data
@@ -203,33 +176,14 @@ def main() -> None:
         for x, v, f in zip(X, V, F):
             M.mj_state(x, v, f)
 
-    t_set = per_call(mj_set_only, n, reps)
-    t_both = per_call(mj_set_and_forward, n, reps)
+    t_set, best_set = per_call(mj_set_only, n, reps)
+    t_both, best_both = per_call(mj_set_and_forward, n, reps)
     rows.append(
-        (
-            "MuJoCo mj_forward (set+forward − set)",
-            t_both - t_set,
-            BEST["mj_set_and_forward"] - BEST["mj_set_only"],
-            "peer",
-        )
+        ("MuJoCo mj_forward (set+forward − set)", t_both - t_set, best_both - best_set, "peer")
     )
-    rows.append(
-        (
-            "MuJoCo mj_forward, hot loop on one state",
-            per_call(mj_hot, n, reps),
-            BEST["mj_hot"],
-            "peer",
-        )
-    )
-    rows.append(("MuJoCo setting qpos/qvel/qfrc_applied", t_set, BEST["mj_set_only"], "conv"))
-    rows.append(
-        (
-            "MuJoCo state conversion (rpr3 kinematics)",
-            per_call(mj_convert, n, reps),
-            BEST["mj_convert"],
-            "conv",
-        )
-    )
+    timed("MuJoCo mj_forward, hot loop on one state", mj_hot, "peer")
+    rows.append(("MuJoCo setting qpos/qvel/qfrc_applied", t_set, best_set, "conv"))
+    timed("MuJoCo state conversion (rpr3 kinematics)", mj_convert, "conv")
 
     # --- rpr3 ---------------------------------------------------------------------------------
     t_single = t_batch = None
@@ -243,18 +197,9 @@ def main() -> None:
         def r_batch():
             fd(X, V, F)
 
-        t_single = per_call(r_single, n, reps)
-        rows.append(("rpr3 forward_dynamics, single call", t_single, BEST["r_single"], "rpr3"))
+        t_single = timed("rpr3 forward_dynamics, single call", r_single, "rpr3")
         if has_batch:
-            t_batch = per_call(r_batch, n, reps)
-            rows.append(
-                (
-                    f"rpr3 forward_dynamics, batch (N={n}) per state",
-                    t_batch,
-                    BEST["r_batch"],
-                    "rpr3",
-                )
-            )
+            t_batch = timed(f"rpr3 forward_dynamics, batch (N={n}) per state", r_batch, "rpr3")
     else:
         print("rpr3 dynamics not available yet")
 

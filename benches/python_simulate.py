@@ -14,20 +14,10 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 
 import numpy as np
 import rpr3
-
-
-def median_time(fn, repeats: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+from _timing import wall_times
 
 
 def main() -> None:
@@ -75,7 +65,8 @@ def main() -> None:
     ]
     print(f"rpr3 {rpr3.__version__}, 20 s at 1 kHz (20 001 samples), median of {args.repeats}")
     for name, fn in rows:
-        print(f"{median_time(fn, args.repeats) * 1e3:9.2f} ms  {name}")
+        t = statistics.median(wall_times(fn, args.repeats, warmups=1))
+        print(f"{t * 1e3:9.2f} ms  {name}")
 
 
 if __name__ == "__main__":

@@ -6,6 +6,8 @@ from typing import Literal, final
 import numpy as np
 import numpy.typing as npt
 
+# The pure-Python helper: its signature and docstring are the module's own (rpr3/_ident.py).
+from ._ident import track_pendulum as track_pendulum
 from ._rpr3 import IdentificationError as IdentificationError
 from ._rpr3 import Robot
 
@@ -495,22 +497,3 @@ def identify(
     at a singular sample (its index named), IdentificationError when the data do not excite
     every base parameter or the conic solver fails.
     """
-
-def track_pendulum(
-    plant: Pendulum,
-    reference: Callable[[float], tuple[float, float, float]],
-    a1: float,
-    a0: float,
-    theta0: float = 0.0,
-    theta_dot0: float = 0.0,
-    duration: float | None = None,
-    dt: float | None = None,
-    model: Pendulum | None = None,
-) -> tuple[PendulumTrajectory, _F64]:
-    """Track ``reference(t) → (z_d, ż_d, z̈_d)`` (rad, rad/s, rad/s²) with the input–state
-    linearising controller built on ``model`` (default: the plant itself), simulating
-    ``plant`` from ``(theta0, theta_dot0)`` for ``duration`` seconds at step ``dt`` (None:
-    ``Pendulum.simulate``'s defaults, 10 s at 1 ms). Returns the run and the reference
-    sampled at its times, (N, 3). Raises what the controller and the run raise (ValueError
-    for bad gains or settings, SimulationError for a run that blows up); an exception of
-    ``reference`` propagates."""

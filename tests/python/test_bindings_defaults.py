@@ -65,8 +65,8 @@ def _stub_defaults(path: pathlib.Path, module):
 DEFAULTS = _stub_defaults(STUBS / "_rpr3.pyi", compiled) + _stub_defaults(
     STUBS / "ident.pyi", ident
 )
-# The pure-Python helper: its signature is Python's own.
-PYTHON_HELPERS = {"track_pendulum"}
+# (The pure-Python helper track_pendulum is re-exported by the stub from rpr3/_ident.py, not
+# restated: its defaults are its own.)
 
 
 def _runtime_default(target, param):
@@ -354,9 +354,6 @@ def _cases():
 
 @pytest.mark.parametrize("qual,target,param,stub", list(_cases()))
 def test_stub_default_is_the_runtime_default(qual, target, param, stub, tmp_path):
-    if qual in PYTHON_HELPERS:
-        assert _runtime_default(target, param) == stub
-        return
     runtime = _runtime_default(target, param)
     key = f"{qual}.{param}"
     if runtime is ...:
