@@ -424,6 +424,21 @@ fn check_ref_error(r: &Py<PyReference>) -> PyResult<()> {
     }
 }
 
+/// One controller call from Python: the state `(pose, velocity)` read ([`state_args`]),
+/// `control` run on it, then the first exception a callable `reference` raised meanwhile
+/// (it wins over the controller's own outcome), then the controller's error mapped.
+fn controller_call<T>(
+    reference: &Py<PyReference>,
+    pose: &Bound<'_, PyAny>,
+    velocity: &Bound<'_, PyAny>,
+    control: impl FnOnce(&Pose, &Vec3) -> Result<T, core::ControlError>,
+) -> PyResult<T> {
+    let (x, v) = state_args(pose, velocity)?;
+    let out = control(&x, &v);
+    check_ref_error(reference)?;
+    out.map_err(crate::errors::control)
+}
+
 macro_rules! controller_common {
     ($ty:ident) => {
         #[pymethods]
@@ -441,10 +456,9 @@ macro_rules! controller_common {
                 pose: Bound<'py, PyAny>,
                 velocity: Bound<'py, PyAny>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-                let (x, v) = state_args(&pose, &velocity)?;
-                let tau = self.inner.control(t, &x, &v);
-                check_ref_error(&self.reference)?;
-                let tau = tau.map_err(crate::errors::control)?;
+                let tau = controller_call(&self.reference, &pose, &velocity, |x, v| {
+                    self.inner.control(t, x, v)
+                })?;
                 Ok(vec3_out(py, &tau))
             }
         }
@@ -667,10 +681,10 @@ impl PyLimited {
         pose: Bound<'py, PyAny>,
         velocity: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (x, v) = state_args(&pose, &velocity)?;
-        let rep = self.inner.control(t, &x, &v);
-        check_ref_error(&self.reference)?;
-        let rep = rep.map_err(crate::errors::control)?;
+        let inner = &mut self.inner;
+        let rep = controller_call(&self.reference, &pose, &velocity, |x, v| {
+            inner.control(t, x, v)
+        })?;
         self.inner.reports.push(rep);
         Ok(vec3_out(py, &rep.applied))
     }
@@ -788,15 +802,18 @@ impl PyScenarioResult {
     /// zero), ``min_abs_det``, ``peak_force``, ``limits_active_fraction``.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = &self.inner.summary;
-        let d = PyDict::new(py);
-        d.set_item("final_error", s.final_error)?;
-        d.set_item("peak_error", s.peak_error)?;
-        d.set_item("settling_time", s.settling_time)?;
-        d.set_item("min_abs_det", s.min_abs_det)?;
-        d.set_item("peak_force", s.peak_force)?;
-        d.set_item("limits_active_fraction", s.limits_active_fraction)?;
-        Ok(d)
+        crate::convert::fields_dict!(
+            py,
+            self.inner.summary,
+            [
+                final_error,
+                peak_error,
+                settling_time,
+                min_abs_det,
+                peak_force,
+                limits_active_fraction
+            ]
+        )
     }
     fn __len__(&self) -> usize {
         self.inner.t.len()

@@ -170,6 +170,33 @@ pub fn per_state<'py, const N: usize, T>(
     })
 }
 
+/// `f` at each pose of the argument `pose` ((3,) or (N, 3)): [`per_state`] with that one
+/// argument.
+#[inline]
+pub fn per_pose<T>(
+    pose: &Bound<'_, PyAny>,
+    mut f: impl FnMut(&Vec3) -> Result<T, KinematicsError>,
+) -> PyResult<States<T>> {
+    per_state([(pose, "pose")], |[x]| f(x))
+}
+
+/// `f` at each motion of the arguments `pose`, `velocity`, `acceleration` ((3,) or (N, 3)
+/// each, agreeing): [`per_state`] with those three arguments.
+#[inline]
+pub fn per_motion<T>(
+    pose: &Bound<'_, PyAny>,
+    velocity: &Bound<'_, PyAny>,
+    acceleration: &Bound<'_, PyAny>,
+    mut f: impl FnMut(&Vec3, &Vec3, &Vec3) -> Result<T, KinematicsError>,
+) -> PyResult<States<T>> {
+    let args = [
+        (pose, "pose"),
+        (velocity, "velocity"),
+        (acceleration, "acceleration"),
+    ];
+    per_state(args, |[x, v, a]| f(x, v, a))
+}
+
 impl<T> States<T> {
     /// The values in order, and whether the arguments were a batch.
     pub fn into_vec(self) -> (Vec<T>, bool) {
@@ -233,6 +260,21 @@ impl States<[rpr3_core::Vec2; 3]> {
         }
     }
 }
+
+/// A dict of fields of a core value, each under its own name: `fields_dict!(py, value, [a,
+/// b, …])` is `{"a": value.a, "b": value.b, …}` (each field converted as pyo3 does), a
+/// `PyResult<Bound<PyDict>>`.
+macro_rules! fields_dict {
+    ($py:expr, $value:expr, [$($field:ident),+ $(,)?]) => {{
+        let d = pyo3::types::PyDict::new($py);
+        let v = &$value;
+        (|| -> pyo3::PyResult<_> {
+            $(d.set_item(stringify!($field), &v.$field)?;)+
+            Ok(d)
+        })()
+    }};
+}
+pub(crate) use fields_dict;
 
 /// The arguments of a batch call must agree in shape: `"{name} must have the same shape as
 /// {first}"` otherwise.

@@ -322,6 +322,14 @@ pub fn finite_result(quantity: &'static str, v: f64) -> PyResult<f64> {
     Ok(v)
 }
 
+/// A resource a Python object holds until it is closed: `Ok` while it is open, else the
+/// `ValueError` "{what} is closed".
+pub fn open<T>(inner: &mut Option<T>, what: impl FnOnce() -> String) -> PyResult<&mut T> {
+    inner
+        .as_mut()
+        .ok_or_else(|| value(format!("{} is closed", what())))
+}
+
 /// A `ValueError` with a message.
 pub fn value(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())

@@ -4,7 +4,7 @@
 //! `track_pendulum`, is added by `rpr3/__init__.py` from `rpr3/_ident.py`.
 
 use crate::convert::{
-    Arr, dmat_out as dmat, per_state, rows_array as rows_arr, rows3, scalars_array as vec1, series,
+    Arr, dmat_out as dmat, per_motion, rows_array as rows_arr, rows3, scalars_array as vec1, series,
 };
 use crate::errors::{ident as ident_err, value};
 use crate::robot::PyRobot;
@@ -651,13 +651,10 @@ fn regressor(
     friction: bool,
 ) -> PyResult<PyRegressor> {
     let layout = core::ParameterLayout::new(&robot.inner, options_for(shared, friction));
-    let args = [
-        (&pose, "pose"),
-        (&velocity, "velocity"),
-        (&acceleration, "acceleration"),
-    ];
-    let (items, batch) =
-        per_state(args, |[x, v, a]| layout.regressor(&robot.inner, x, v, a))?.into_vec();
+    let (items, batch) = per_motion(&pose, &velocity, &acceleration, |x, v, a| {
+        layout.regressor(&robot.inner, x, v, a)
+    })?
+    .into_vec();
     Ok(PyRegressor {
         names: layout.names(),
         items,
@@ -1004,12 +1001,9 @@ impl PyIdentification {
         velocity: Bound<'py, PyAny>,
         acceleration: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let args = [
-            (&pose, "pose"),
-            (&velocity, "velocity"),
-            (&acceleration, "acceleration"),
-        ];
-        let tau = per_state(args, |[x, v, a]| self.inner.predict(x, v, a))?;
+        let tau = per_motion(&pose, &velocity, &acceleration, |x, v, a| {
+            self.inner.predict(x, v, a)
+        })?;
         Ok(tau.into_py(py))
     }
     fn __repr__(&self) -> String {

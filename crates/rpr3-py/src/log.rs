@@ -55,12 +55,13 @@ fn settings(
     })
 }
 
+/// The core's live-view defaults (host, port, speed).
+fn live_defaults() -> clog::LiveSettings {
+    clog::LiveSettings::default()
+}
+
 fn stats_dict<'py>(py: Python<'py>, s: &clog::LogStats) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("steps", s.steps)?;
-    d.set_item("messages", s.messages)?;
-    d.set_item("bytes", s.bytes)?;
-    Ok(d)
+    crate::convert::fields_dict!(py, s, [steps, messages, bytes])
 }
 
 fn robot_or_reference(robot: Option<&PyRobot>) -> core::Robot {
@@ -147,10 +148,8 @@ pub struct PyLogger {
 
 impl PyLogger {
     fn open(&mut self) -> PyResult<&mut clog::Logger> {
-        match self.inner.as_mut() {
-            Some(l) => Ok(l),
-            None => Err(value(format!("the log {} is closed", self.path.display()))),
-        }
+        let path = &self.path;
+        crate::errors::open(&mut self.inner, || format!("the log {}", path.display()))
     }
 }
 
@@ -524,7 +523,7 @@ fn live_server<'py>(
         if !b.is_true() {
             return Ok(None);
         }
-        clog::LiveSettings::default().port
+        live_defaults().port
     } else {
         obj.extract::<u16>().map_err(|_| {
             value("live must be True, a port (an int in [0, 65535]) or an rpr3.LiveServer")
@@ -673,19 +672,17 @@ pub struct PyLiveServer {
 
 impl PyLiveServer {
     fn open(&mut self) -> PyResult<&mut clog::LiveServer> {
-        self.inner
-            .as_mut()
-            .ok_or_else(|| value("the rpr3.LiveServer is closed"))
+        crate::errors::open(&mut self.inner, || "the rpr3.LiveServer".into())
     }
 }
 
 #[pymethods]
 impl PyLiveServer {
     #[new]
-    #[pyo3(signature = (port=8765, *, host="127.0.0.1", speed=1.0))]
-    fn new(py: Python<'_>, port: u16, host: &str, speed: f64) -> PyResult<Self> {
+    #[pyo3(signature = (port=live_defaults().port, *, host=None, speed=live_defaults().speed), text_signature = "(port=8765, *, host='127.0.0.1', speed=1.0)")]
+    fn new(py: Python<'_>, port: u16, host: Option<String>, speed: f64) -> PyResult<Self> {
         let settings = clog::LiveSettings {
-            host: host.to_string(),
+            host: host.unwrap_or_else(|| live_defaults().host),
             port,
             speed,
         };
@@ -815,15 +812,20 @@ pub fn repair_log(py: Python<'_>, path: PathBuf, output: Option<PathBuf>) -> PyR
     let r = py
         .detach(|| clog::repair_log(&path, output.as_deref()))
         .map_err(|e| log_err_at(e, &path))?;
-    let d = PyDict::new(py);
-    d.set_item("already_complete", r.already_complete)?;
-    d.set_item("messages", r.messages)?;
-    d.set_item("steps", r.steps)?;
-    d.set_item("chunks", r.chunks)?;
-    d.set_item("bytes_in", r.bytes_in)?;
-    d.set_item("bytes_out", r.bytes_out)?;
-    d.set_item("stopped", r.stopped)?;
-    d.set_item("path", r.path)?;
+    let d = crate::convert::fields_dict!(
+        py,
+        r,
+        [
+            already_complete,
+            messages,
+            steps,
+            chunks,
+            bytes_in,
+            bytes_out,
+            stopped,
+            path
+        ]
+    )?;
     Ok(d.unbind())
 }
 

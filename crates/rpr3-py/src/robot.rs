@@ -1,8 +1,8 @@
 //! `rpr3.Robot`: a thin wrapper of `rpr3_core::Robot`.
 
 use crate::convert::{
-    Arr, States, anchors, array_arg, exact3, mat_out, per_state, rows_out, rows3, state_args, vec3,
-    vec3_arg, vec3_out,
+    Arr, States, anchors, array_arg, exact3, mat_out, per_motion, per_pose, per_state, rows_out,
+    rows3, state_args, vec3, vec3_arg, vec3_out,
 };
 use crate::errors::{kin, kin_at, value};
 use numpy::ndarray::{Array1, Array2};
@@ -248,7 +248,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let q = per_state([(&pose, "pose")], |[x]| {
+        let q = per_pose(&pose, |x| {
             let mut q = [Vec3::zeros()];
             self.inner
                 .leg_lengths_batch(std::slice::from_ref(x), &mut q)
@@ -270,8 +270,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (iks, batch) =
-            per_state([(&pose, "pose")], |[x]| self.inner.inverse_kinematics(x))?.into_vec();
+        let (iks, batch) = per_pose(&pose, |x| self.inner.inverse_kinematics(x))?.into_vec();
         let column = |f: fn(&core::InverseKinematics) -> Vec3| {
             rows_out(py, &iks.iter().map(f).collect::<Vec<_>>(), batch)
         };
@@ -297,7 +296,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.jacobian(x)).map(|s| s.into_py(py))
+        per_pose(&pose, |x| self.inner.jacobian(x)).map(|s| s.into_py(py))
     }
 
     /// The time derivative of J_A along ``velocity`` ẋ (ẋ, ẏ per s, φ̇ rad/s): (3, 3), so that
@@ -514,11 +513,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyDict>> {
         let x = vec3_arg(&pose, "pose")?;
         let f = self.inner.null_space_facts(&x).map_err(kin)?;
-        let d = PyDict::new(py);
-        d.set_item("actuated", f.actuated)?;
-        d.set_item("passive", f.passive)?;
-        d.set_item("platform", f.platform)?;
-        Ok(d)
+        crate::convert::fields_dict!(py, f, [actuated, passive, platform])
     }
 
     /// det J_A (length units² per rad): (3,) → float, (N, 3) → (N,); ``pose`` is (x, y, φ) in
@@ -530,7 +525,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.singularity_det(x))?.into_py(py)
+        per_pose(&pose, |x| self.inner.singularity_det(x))?.into_py(py)
     }
 
     /// Inverse condition number of the unit-free J_A (0 at a singularity, 1 isotropic; no
@@ -543,7 +538,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.conditioning(x))?.into_py(py)
+        per_pose(&pose, |x| self.inner.conditioning(x))?.into_py(py)
     }
 
     /// The exact singularity locus at orientation ``phi``, as a dict: ``kind`` is
@@ -711,12 +706,9 @@ impl PyRobot {
         wrench: Option<Arr<'py>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let w = wrench_or_zero(wrench.as_ref())?;
-        let args = [
-            (&pose, "pose"),
-            (&velocity, "velocity"),
-            (&acceleration, "acceleration"),
-        ];
-        let tau = per_state(args, |[x, v, a]| self.inner.inverse_dynamics(x, v, a, &w))?;
+        let tau = per_motion(&pose, &velocity, &acceleration, |x, v, a| {
+            self.inner.inverse_dynamics(x, v, a, &w)
+        })?;
         Ok(tau.into_py(py))
     }
 
@@ -755,7 +747,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.mass_matrix(x)).map(|s| s.into_py(py))
+        per_pose(&pose, |x| self.inner.mass_matrix(x)).map(|s| s.into_py(py))
     }
 
     /// The bias forces h(x, ẋ) (3,) of the minimal form (Coriolis and centrifugal terms minus
@@ -801,7 +793,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.potential_energy(x))?.into_py(py)
+        per_pose(&pose, |x| self.inner.potential_energy(x))?.into_py(py)
     }
 
     /// The locus det J_A = 0 at orientation ``phi`` found numerically on a grid (any
@@ -818,14 +810,9 @@ impl PyRobot {
         y_range: Option<(f64, f64)>,
         resolution: Option<Arr<'py>>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>)> {
-        let mut grid = core::LocusGrid::around(&self.inner, 200);
-        if let Some(x) = x_range {
-            grid.x = x;
-        }
-        if let Some(y) = y_range {
-            grid.y = y;
-        }
-        (grid.nx, grid.ny) = crate::workspace::resolution(resolution, 200)?;
+        let grid = crate::workspace::grid_args(x_range, y_range, resolution, |n| {
+            Ok(core::LocusGrid::around(&self.inner, n))
+        })?;
         let robot = &self.inner;
         let l = py
             .detach(|| robot.singularity_locus(phi, &grid))

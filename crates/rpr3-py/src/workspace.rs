@@ -50,15 +50,6 @@ pub(crate) fn resolution(r: Option<Arr<'_>>, default: usize) -> PyResult<(usize,
     Ok((nx as usize, ny as usize))
 }
 
-fn range(r: Option<(f64, f64)>, name: &str) -> PyResult<Option<(f64, f64)>> {
-    match r {
-        Some((a, b)) if !(a.is_finite() && b.is_finite() && a < b) => Err(value(format!(
-            "{name} must be finite (lo, hi) with lo < hi, got ({a}, {b})"
-        ))),
-        other => Ok(other),
-    }
-}
-
 /// `progress`: False/None (nothing), True (a bar from `rpr3._progress`), or a callable
 /// `(done, total)`.
 fn progress_callable(
@@ -116,8 +107,33 @@ fn with_progress<T: Send>(
     out.map_err(kin)
 }
 
+/// Grid nodes per axis of the maps and of the numerical singularity locus when
+/// ``resolution`` is not given.
+pub(crate) const DEFAULT_RESOLUTION: usize = 200;
+
+/// A grid from its arguments: ``resolution`` nodes per axis (an int or (nx, ny), default
+/// [`DEFAULT_RESOLUTION`]), ``x_range``/``y_range`` where given, else the extent of
+/// `default(nx)`. The core checks the ranges (finite, lo < hi) where it uses the grid.
+pub(crate) fn grid_args(
+    x_range: Option<(f64, f64)>,
+    y_range: Option<(f64, f64)>,
+    resolution: Option<Arr<'_>>,
+    default: impl FnOnce(usize) -> PyResult<LocusGrid>,
+) -> PyResult<LocusGrid> {
+    let (nx, ny) = self::resolution(resolution, DEFAULT_RESOLUTION)?;
+    let mut grid = default(nx)?;
+    (grid.nx, grid.ny) = (nx, ny);
+    if let Some(x) = x_range {
+        grid.x = x;
+    }
+    if let Some(y) = y_range {
+        grid.y = y;
+    }
+    Ok(grid)
+}
+
 /// A map's orientation (finite) and grid: the workspace's bounding box enlarged by 5 %
-/// unless ``x_range``/``y_range`` are given, ``resolution`` nodes per axis (default 200).
+/// unless ``x_range``/``y_range`` are given ([`grid_args`]).
 fn map_grid(
     robot: &core::Robot,
     phi: f64,
@@ -126,23 +142,18 @@ fn map_grid(
     resolution: Option<Arr<'_>>,
 ) -> PyResult<(f64, LocusGrid)> {
     let phi = finite(phi, "phi")?;
-    let (nx, ny) = self::resolution(resolution, 200)?;
-    let mut grid = robot.workspace_grid(phi, nx).map_err(kin)?;
-    (grid.nx, grid.ny) = (nx, ny);
-    if let Some(x) = range(x_range, "x_range")? {
-        grid.x = x;
-    }
-    if let Some(y) = range(y_range, "y_range")? {
-        grid.y = y;
-    }
+    let grid = grid_args(x_range, y_range, resolution, |nx| {
+        robot.workspace_grid(phi, nx).map_err(kin)
+    })?;
     Ok((phi, grid))
 }
 
-fn poses_out<'py>(py: Python<'py>, p: &[core::Pose]) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_fn((p.len(), 3), |(i, k)| p[i][k]).into_pyarray(py)
-}
-
-fn map_out<'py>(py: Python<'py>, g: &LocusGrid, v: &[f64]) -> Bound<'py, PyArray2<f64>> {
+/// Node values of a map out as (ny, nx).
+fn map_out<'py, T: numpy::Element + Clone>(
+    py: Python<'py>,
+    g: &LocusGrid,
+    v: &[T],
+) -> Bound<'py, numpy::PyArray2<T>> {
     Array2::from_shape_vec((g.ny, g.nx), v.to_vec())
         .expect("nx·ny values")
         .into_pyarray(py)
@@ -158,6 +169,39 @@ fn axes<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, m: &core::WorkspaceMap) ->
         Array1::from_shape_fn(m.grid.ny, |j| m.y(j)).into_pyarray(py),
     )?;
     d.set_item("phi", m.phi)
+}
+
+impl PyRobot {
+    /// The workspace map at `phi` over the grid of the arguments ([`map_grid`]), computed
+    /// without the GIL with `then` applied to it there too (`progress` as in
+    /// ``workspace_map``, the bar labelled `desc`); with the dict of its axes, ``det`` and
+    /// ``inside``.
+    #[allow(clippy::too_many_arguments)]
+    fn map_with<'py, T: Send>(
+        &self,
+        py: Python<'py>,
+        phi: f64,
+        x_range: Option<(f64, f64)>,
+        y_range: Option<(f64, f64)>,
+        resolution: Option<Arr<'py>>,
+        progress: Option<Bound<'py, PyAny>>,
+        desc: &str,
+        then: impl FnOnce(&core::WorkspaceMap) -> T + Send,
+    ) -> PyResult<(Bound<'py, PyDict>, core::WorkspaceMap, T)> {
+        let (phi, grid) = map_grid(&self.inner, phi, x_range, y_range, resolution)?;
+        let cb = progress_callable(py, progress, desc)?;
+        let robot = &self.inner;
+        let (m, t) = with_progress(py, cb, |p| {
+            let m = robot.workspace_map(phi, &grid, p)?;
+            let t = then(&m);
+            Ok((m, t))
+        })?;
+        let d = PyDict::new(py);
+        axes(py, &d, &m)?;
+        d.set_item("det", map_out(py, &m.grid, &m.det))?;
+        d.set_item("inside", map_out(py, &m.grid, &m.inside))?;
+        Ok((d, m, t))
+    }
 }
 
 #[pymethods]
@@ -343,17 +387,17 @@ impl PyRobot {
         resolution: Option<Arr<'py>>,
         progress: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (phi, grid) = map_grid(&self.inner, phi, x_range, y_range, resolution)?;
-        let cb = progress_callable(py, progress, "workspace map")?;
-        let robot = &self.inner;
-        let m = with_progress(py, cb, |p| robot.workspace_map(phi, &grid, p))?;
-        let d = PyDict::new(py);
-        axes(py, &d, &m)?;
-        d.set_item("det", map_out(py, &grid, &m.det))?;
-        d.set_item("conditioning", map_out(py, &grid, &m.conditioning))?;
-        let inside =
-            Array2::from_shape_vec((grid.ny, grid.nx), m.inside.clone()).expect("nx·ny values");
-        d.set_item("inside", inside.into_pyarray(py))?;
+        let (d, m, ()) = self.map_with(
+            py,
+            phi,
+            x_range,
+            y_range,
+            resolution,
+            progress,
+            "workspace map",
+            |_| (),
+        )?;
+        d.set_item("conditioning", map_out(py, &m.grid, &m.conditioning))?;
         Ok(d)
     }
 
@@ -389,26 +433,19 @@ impl PyRobot {
         resolution: Option<Arr<'py>>,
         progress: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (phi, grid) = map_grid(&self.inner, phi, x_range, y_range, resolution)?;
-        let cb = progress_callable(py, progress, "singularity map")?;
-        let robot = &self.inner;
-        let (m, reg) = with_progress(py, cb, |p| {
-            let m = robot.workspace_map(phi, &grid, p)?;
-            let r = m.singularity_free_regions();
-            Ok((m, r))
-        })?;
-        let d = PyDict::new(py);
-        axes(py, &d, &m)?;
-        d.set_item("det", map_out(py, &grid, &m.det))?;
-        let inside =
-            Array2::from_shape_vec((grid.ny, grid.nx), m.inside.clone()).expect("nx·ny values");
-        d.set_item("inside", inside.into_pyarray(py))?;
-        let labels = Array2::from_shape_vec(
-            (grid.ny, grid.nx),
-            reg.labels.iter().map(|l| *l as i32).collect(),
-        )
-        .expect("nx·ny values");
-        d.set_item("regions", labels.into_pyarray(py))?;
+        let (d, m, reg) = self.map_with(
+            py,
+            phi,
+            x_range,
+            y_range,
+            resolution,
+            progress,
+            "singularity map",
+            |m| m.singularity_free_regions(),
+        )?;
+        let labels: Vec<i32> = reg.labels.iter().map(|l| *l as i32).collect();
+        let labels = map_out(py, &m.grid, &labels);
+        d.set_item("regions", labels)?;
         d.set_item(
             "region_sign",
             Array1::from_iter(reg.regions.iter().map(|r| r.sign)).into_pyarray(py),
@@ -478,7 +515,7 @@ impl PyRobot {
         let mc = with_progress(py, cb, |p| robot.mode_changes(&q, &settings, p))?;
         let d = PyDict::new(py);
         let poses: Vec<core::Pose> = mc.modes.iter().map(|m| m.pose).collect();
-        d.set_item("modes", poses_out(py, &poses))?;
+        d.set_item("modes", crate::convert::rows_array(py, &poses))?;
         d.set_item(
             "branch",
             Array1::from_iter(mc.modes.iter().map(|m| m.branch)).into_pyarray(py),
@@ -492,8 +529,8 @@ impl PyRobot {
             let e = PyDict::new(py);
             e.set_item("from", p.from)?;
             e.set_item("to", p.to)?;
-            e.set_item("q", poses_out(py, &p.q))?;
-            e.set_item("poses", poses_out(py, &p.poses))?;
+            e.set_item("q", crate::convert::rows_array(py, &p.q))?;
+            e.set_item("poses", crate::convert::rows_array(py, &p.poses))?;
             e.set_item("det", Array1::from_vec(p.det.clone()).into_pyarray(py))?;
             e.set_item("min_measure", p.min_measure)?;
             paths.append(e)?;
