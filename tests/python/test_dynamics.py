@@ -270,3 +270,78 @@ def test_parameters_round_trip(heavy):
     p = heavy.parameters
     np.testing.assert_array_equal(p["gravity"], [0, -9.81])
     np.testing.assert_array_equal(p["base_damping"], [0.3] * 3)
+
+
+def test_forward_dynamics_any_layout_is_the_same_and_satisfies_the_equations(heavy):
+    """The binding reads C-contiguous float64 in place and everything else through numpy; the
+    batch writes its output in place. Every layout gives the same accelerations, and they
+    satisfy M ẍ + h = J_Aᵀ τ, built from the other bindings (mass_matrix, bias_forces,
+    jacobian: another route through the core)."""
+    x, v, f = states(n=700)  # over the core's parallel threshold (512 rows)
+    a = heavy.forward_dynamics(x, v, f)
+    assert a.shape == (700, 3) and a.dtype == np.float64 and a.flags.c_contiguous
+    for k in (0, 1, 350, 699):
+        m = heavy.mass_matrix(x[k])
+        h = heavy.bias_forces(x[k], v[k])
+        j = heavy.jacobian(x[k])
+        np.testing.assert_allclose(m @ a[k] + h, j.T @ f[k], rtol=1e-10, atol=1e-9)
+    layouts = {
+        "fortran": lambda y: np.asfortranarray(y),
+        "strided": lambda y: np.repeat(y, 2, axis=0)[::2],
+        "transposed view": lambda y: np.ascontiguousarray(y.T).T,
+        "big-endian": lambda y: y.astype(">f8"),
+        "list": lambda y: y.tolist(),
+    }
+    for name, layout in layouts.items():
+        b = heavy.forward_dynamics(layout(x), layout(v), layout(f))
+        np.testing.assert_array_equal(b, a, err_msg=name)
+    # Single states: a (3,) view of any stride, another dtype, a list, a subclass.
+    k = 3
+    wide = np.zeros((3, 2))
+    wide[:, 0] = x[k]
+
+    class Sub(np.ndarray):
+        pass
+
+    for name, xk in {
+        "strided (3,)": wide[:, 0],
+        "negative stride": x[k][::-1].copy()[::-1],
+        "list": list(x[k]),
+        "subclass": x[k].copy().view(Sub),
+    }.items():
+        b = heavy.forward_dynamics(xk, v[k], f[k])
+        assert b.shape == (3,), name
+        np.testing.assert_array_equal(b, a[k], err_msg=name)
+    np.testing.assert_array_equal(
+        heavy.forward_dynamics(x[k], v[k].astype(np.float32).astype(np.float64), f[k]),
+        heavy.forward_dynamics(x[k], v[k].astype(np.float32), f[k]),
+    )
+    # One state given as (1, 3) stays a batch; N = 0 is an empty batch.
+    assert heavy.forward_dynamics(x[:1], v[:1], f[:1]).shape == (1, 3)
+    assert heavy.forward_dynamics(x[:0], v[:0], f[:0]).shape == (0, 3)
+    # The inputs are not written to.
+    x0 = x.copy()
+    heavy.forward_dynamics(x, v, f)
+    np.testing.assert_array_equal(x, x0)
+
+
+def test_forward_dynamics_batch_errors_name_the_argument_and_the_row(robot):
+    x, v, f = states(n=600)
+    bad = f.copy()
+    bad[417, 2] = np.nan
+    with pytest.raises(ValueError, match=r"force\[417, 2\] must be finite"):
+        robot.forward_dynamics(x, v, bad)
+    with pytest.raises(ValueError, match=r"pose must have shape \(3,\) or \(N, 3\)"):
+        robot.forward_dynamics(x[:, :2], v, f)
+    with pytest.raises(ValueError, match=r"same shape"):
+        robot.forward_dynamics(x, v[:-1], f)
+    # A pose on a base anchor (leg 0 of zero length) at row 300: a numerical failure, typed,
+    # naming the row, in the serial (400 rows) and in the parallel batch (600 rows).
+    on_anchor = x.copy()
+    base, platform = robot.base, robot.platform
+    # The pose whose platform anchor 0 sits on base anchor 0: x = B0 − P0 with φ = 0.
+    on_anchor[300] = [base[0, 0] - platform[0, 0], base[0, 1] - platform[0, 1], 0.0]
+    assert robot.inverse_kinematics(on_anchor[300])[0] == 0.0
+    for n in (400, 600):
+        with pytest.raises(rpr3.DegenerateLegError, match=r"row 300"):
+            robot.forward_dynamics(on_anchor[:n], v[:n], f[:n])

@@ -4,9 +4,13 @@
 
 use crate::errors::{kin, kin_at, value};
 use numpy::ndarray::{Array1, Array2, Array3, ArrayViewD};
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyArrayMethods,
+    PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use rpr3_core::{KinematicsError, Mat3, Vec3};
+use std::borrow::Cow;
 
 /// Any float64 array-like argument (converted by numpy when it is not one already).
 pub type Arr<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
@@ -22,10 +26,9 @@ fn shape_str(a: &ArrayViewD<'_, f64>) -> String {
     format!("{:?}", a.shape())
 }
 
-/// Read `(3,)` or `(N, 3)` float64 (any array-like is converted), checking shape and
-/// finiteness; errors name the argument and the offending entry. A contiguous array is read
-/// straight from its buffer.
-pub fn rows3(arr: &PyArrayLikeDyn<'_, f64, AllowTypeChange>, name: &str) -> PyResult<Rows> {
+/// Check a `(3,)` or `(N, 3)` float64 argument: its shape, then that every entry is finite;
+/// errors name the argument and the offending entry. Returns whether it is a batch `(N, 3)`.
+fn check_rows(arr: &Arr<'_>, name: &str) -> PyResult<bool> {
     let a = arr.as_array();
     let batch = match a.ndim() {
         1 if a.len() == 3 => false,
@@ -37,26 +40,109 @@ pub fn rows3(arr: &PyArrayLikeDyn<'_, f64, AllowTypeChange>, name: &str) -> PyRe
             )));
         }
     };
-    let n = a.len() / 3;
-    let mut rows = Vec::with_capacity(n);
-    match a.as_slice() {
-        Some(flat) => rows.extend(flat.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2]))),
-        None => {
-            let flat: Vec<f64> = a.iter().copied().collect();
-            rows.extend(flat.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
-        }
+    fn first_bad<'a>(it: impl Iterator<Item = &'a f64>) -> Option<(usize, f64)> {
+        it.copied().enumerate().find(|(_, x)| !x.is_finite())
     }
-    for (r, v) in rows.iter().enumerate() {
-        if let Some(k) = (0..3).find(|&k| !v[k].is_finite()) {
-            let at = if batch {
-                format!("[{r}, {k}]")
-            } else {
-                format!("[{k}]")
-            };
-            return Err(value(format!("{name}{at} must be finite, got {}", v[k])));
-        }
+    let bad = match a.as_slice() {
+        Some(flat) => first_bad(flat.iter()),
+        None => first_bad(a.iter()),
+    };
+    if let Some((i, v)) = bad {
+        let at = if batch {
+            format!("[{}, {}]", i / 3, i % 3)
+        } else {
+            format!("[{i}]")
+        };
+        return Err(value(format!("{name}{at} must be finite, got {v}")));
     }
-    Ok(Rows { rows, batch })
+    Ok(batch)
+}
+
+/// The rows of a checked `(3,)` or `(N, 3)` array: its buffer itself as `&[Vec3]` when it is
+/// C-contiguous and aligned (`Vec3` is three `f64`s, `bytemuck`-checked), one copy otherwise.
+fn rows_of<'a>(arr: &'a Arr<'_>) -> Cow<'a, [Vec3]> {
+    // `ArrayView::to_slice`: C order only (numpy's `as_slice` also takes Fortran order,
+    // whose buffer is not row after row).
+    if let Some(rows) = arr
+        .as_array()
+        .to_slice()
+        .and_then(|flat| bytemuck::try_cast_slice::<f64, Vec3>(flat).ok())
+    {
+        return Cow::Borrowed(rows);
+    }
+    let flat: Vec<f64> = arr.as_array().iter().copied().collect();
+    Cow::Owned(
+        flat.chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect(),
+    )
+}
+
+/// Read `(3,)` or `(N, 3)` float64 (any array-like is converted), checking shape and
+/// finiteness; errors name the argument and the offending entry. The rows are copied out
+/// (see [`RowsView`] for reading them in place).
+pub fn rows3(arr: &Arr<'_>, name: &str) -> PyResult<Rows> {
+    let batch = check_rows(arr, name)?;
+    Ok(Rows {
+        rows: rows_of(arr).into_owned(),
+        batch,
+    })
+}
+
+/// A `(3,)` or `(N, 3)` float64 argument checked as [`rows3`] does, its rows read in place:
+/// a C-contiguous float64 array is borrowed (read-only) and its buffer seen as `&[Vec3]`, no
+/// copy; other input is converted (numpy) or copied once.
+///
+/// The buffer is read while the GIL may be released (a batch): as with numpy's own
+/// GIL-free loops, another Python thread writing to the same array meanwhile races with the
+/// read (the values read are then unspecified, never out of bounds).
+pub struct RowsView<'py> {
+    array: Arr<'py>,
+    /// True when the argument was `(N, 3)` (outputs keep the batch shape).
+    pub batch: bool,
+}
+
+impl RowsView<'_> {
+    /// Extract and check the argument `name`.
+    pub fn new<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<RowsView<'py>> {
+        let array = array_arg(obj, name)?;
+        let batch = check_rows(&array, name)?;
+        Ok(RowsView { array, batch })
+    }
+
+    /// The rows (borrowed from the buffer when it is C-contiguous and aligned).
+    pub fn rows(&self) -> Cow<'_, [Vec3]> {
+        rows_of(&self.array)
+    }
+
+    /// The number of rows (1 for a `(3,)` argument).
+    pub fn len(&self) -> usize {
+        self.array.len() / 3
+    }
+}
+
+/// A new float64 array of `n` rows — `(N, 3)` when `batch`, else `(3,)` (then `n` is 1) —
+/// whose buffer `fill` writes as `&mut [Vec3]`, in place: the output is allocated once (by
+/// numpy, zeroed) and not copied.
+pub fn rows_into<'py>(
+    py: Python<'py>,
+    n: usize,
+    batch: bool,
+    fill: impl FnOnce(&mut [Vec3]) -> PyResult<()>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let shape: &[usize] = if batch { &[n, 3] } else { &[3] };
+    let out = numpy::PyArrayDyn::<f64>::zeros(py, numpy::IxDyn(shape), false);
+    {
+        let mut w = out.try_readwrite()?;
+        let flat = w
+            .as_slice_mut()
+            .map_err(|e| crate::errors::Error::new_err(e.to_string()))?;
+        // A fresh numpy array is aligned for f64, hence for Vec3.
+        let rows = bytemuck::try_cast_slice_mut::<f64, Vec3>(flat)
+            .map_err(|e| crate::errors::Error::new_err(format!("output buffer: {e}")))?;
+        fill(rows)?;
+    }
+    Ok(out.into_any())
 }
 
 /// Exactly one 3-vector.
@@ -74,21 +160,53 @@ pub fn vec3(arr: &PyArrayLikeDyn<'_, f64, AllowTypeChange>, name: &str) -> PyRes
     Ok(r.rows[0])
 }
 
-/// The fastest path for one state: `Some(v)` when `obj` is a float64 numpy array of shape
-/// `(3,)`, contiguous, with finite entries; `None` otherwise (the caller then extracts it as
-/// any array-like, which checks and reports). No conversion, no allocation, no borrow
-/// registration: the three values are copied at once, while the GIL is held.
+/// numpy's ndarray type and float64 descriptor (both numpy singletons, alive as long as
+/// numpy is loaded), looked up once.
+fn ndarray_and_f64(
+    py: Python<'_>,
+) -> (
+    *mut pyo3::ffi::PyTypeObject,
+    *mut numpy::npyffi::PyArray_Descr,
+) {
+    static CACHE: pyo3::sync::PyOnceLock<(usize, usize)> = pyo3::sync::PyOnceLock::new();
+    let &(t, d) = CACHE.get_or_init(py, || {
+        // SAFETY: the GIL is held; numpy's C API is imported by rust-numpy on first use.
+        let t =
+            unsafe { numpy::npyffi::get_type_object(py, numpy::npyffi::NpyTypes::PyArray_Type) };
+        // A strong reference kept for ever: the descriptor never goes away.
+        let d = numpy::PyArrayDescr::of::<f64>(py).into_ptr();
+        (t as usize, d as usize)
+    });
+    (t as _, d as _)
+}
+
+/// The fastest path for one state: `Some(v)` when `obj` is a 1-D float64 numpy array (of
+/// numpy's own float64 dtype, any stride) of 3 finite entries; `None` otherwise (the caller
+/// then extracts it as any array-like, which checks and reports). No conversion, no
+/// allocation, no borrow registration: the array's header is read directly and the three
+/// values copied at once, while the GIL is held.
 #[inline]
 pub fn exact3(obj: &Bound<'_, PyAny>) -> Option<Vec3> {
-    let a = obj.cast::<numpy::PyArray1<f64>>().ok()?;
-    // SAFETY: the GIL is held and the values are copied before any Python code can run, so
-    // no other reference can write to the buffer meanwhile.
-    let s = unsafe { numpy::PyArrayMethods::as_slice(a) }.ok()?;
-    if s.len() != 3 {
-        return None;
+    let (ndarray, f64_descr) = ndarray_and_f64(obj.py());
+    let p = obj.as_ptr();
+    // SAFETY: `p` is a live object (borrowed); it is read as an ndarray only once its type is
+    // ndarray or a subclass; a 1-D array's `dimensions`/`strides` hold one entry each and its
+    // data `3 · stride` bytes; the GIL is held and the values are copied before any Python
+    // code can run, so no other reference can write to the buffer meanwhile.
+    unsafe {
+        let ty = pyo3::ffi::Py_TYPE(p);
+        if ty != ndarray && pyo3::ffi::PyType_IsSubtype(ty, ndarray) == 0 {
+            return None;
+        }
+        let a = &(*p.cast::<numpy::npyffi::PyArrayObject>()).fields;
+        if a.nd != 1 || *a.dimensions != 3 || a.descr != f64_descr {
+            return None;
+        }
+        let (data, stride) = (a.data.cast::<u8>().cast_const(), *a.strides);
+        let at = |k: isize| std::ptr::read_unaligned(data.offset(k * stride).cast::<f64>());
+        let v = Vec3::new(at(0), at(1), at(2));
+        (v[0].is_finite() && v[1].is_finite() && v[2].is_finite()).then_some(v)
     }
-    let v = Vec3::new(s[0], s[1], s[2]);
-    (v[0].is_finite() && v[1].is_finite() && v[2].is_finite()).then_some(v)
 }
 
 /// Extract an argument as any float64 array-like, failing as pyo3's own argument extraction
@@ -392,10 +510,38 @@ pub fn rows_out<'py>(py: Python<'py>, rows: &[Vec3], batch: bool) -> Bound<'py, 
     }
 }
 
-/// A 3-vector out (one allocation: the numpy array's).
+/// A 3-vector out: a new float64 (3,) array made by numpy's `PyArray_NewFromDescr` with the
+/// cached ndarray type and float64 descriptor (as `PyArray1::from_slice` does, without looking
+/// the descriptor up per call), the three values written into it.
 #[inline]
 pub fn vec3_out<'py>(py: Python<'py>, v: &Vec3) -> Bound<'py, numpy::PyArray1<f64>> {
-    numpy::PyArray1::from_slice(py, v.as_slice())
+    let (ndarray, f64_descr) = ndarray_and_f64(py);
+    let mut dims: [numpy::npyffi::npy_intp; 1] = [3];
+    // SAFETY: the GIL is held; `PyArray_NewFromDescr` steals one reference to the descriptor
+    // (given by the `Py_INCREF`) and returns a new C-contiguous, aligned (3,) float64 array
+    // (or NULL with an exception set, which `from_owned_ptr` turns into a panic, as
+    // rust-numpy's constructors do); its data hold 3 f64, written before Python sees it.
+    unsafe {
+        pyo3::ffi::Py_INCREF(f64_descr.cast());
+        let p = numpy::npyffi::PY_ARRAY_API.PyArray_NewFromDescr(
+            py,
+            ndarray,
+            f64_descr,
+            1,
+            dims.as_mut_ptr(),
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            0,
+            std::ptr::null_mut(),
+        );
+        let out = Bound::from_owned_ptr(py, p).cast_into_unchecked::<numpy::PyArray1<f64>>();
+        let data = (*p.cast::<numpy::npyffi::PyArrayObject>())
+            .fields
+            .data
+            .cast::<f64>();
+        std::ptr::copy_nonoverlapping(v.as_ptr(), data, 3);
+        out
+    }
 }
 
 /// Scalars out: a float for a single input, `(N,)` for a batch.

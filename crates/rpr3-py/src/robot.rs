@@ -1,8 +1,8 @@
 //! `rpr3.Robot`: a thin wrapper of `rpr3_core::Robot`.
 
 use crate::convert::{
-    Arr, States, anchors, array_arg, exact3, mat_out, per_motion, per_pose, per_state, rows_out,
-    rows3, state_args, vec3, vec3_arg, vec3_out,
+    Arr, RowsView, States, anchors, exact3, mat_out, per_motion, per_pose, per_state, rows_into,
+    rows_out, rows3, state_args, vec3, vec3_arg, vec3_out,
 };
 use crate::errors::{kin, kin_at, value};
 use numpy::ndarray::{Array1, Array2};
@@ -602,9 +602,9 @@ impl PyRobot {
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
-        pose: Bound<'py, PyAny>,
-        velocity: Bound<'py, PyAny>,
-        force: Bound<'py, PyAny>,
+        pose: &Bound<'py, PyAny>,
+        velocity: &Bound<'py, PyAny>,
+        force: &Bound<'py, PyAny>,
         form: &str,
         wrench: Option<Arr<'py>>,
         return_reactions: bool,
@@ -612,38 +612,34 @@ impl PyRobot {
         let w = wrench_or_zero(wrench.as_ref())?;
         // One state given as float64 (3,) arrays: read in place, no conversion at all.
         if form == "minimal" && !return_reactions {
-            if let (Some(x), Some(v), Some(f)) = (exact3(&pose), exact3(&velocity), exact3(&force))
-            {
+            if let (Some(x), Some(v), Some(f)) = (exact3(pose), exact3(velocity), exact3(force)) {
                 let a = self.inner.forward_dynamics(&x, &v, &f, &w).map_err(kin)?;
                 return Ok(vec3_out(py, &a).into_any());
             }
         }
-        let pose = array_arg(&pose, "pose")?;
-        let velocity = array_arg(&velocity, "velocity")?;
-        let force = array_arg(&force, "force")?;
-        let x = rows3(&pose, "pose")?;
-        let v = rows3(&velocity, "velocity")?;
-        let f = rows3(&force, "force")?;
-        if v.rows.len() != x.rows.len()
-            || f.rows.len() != x.rows.len()
-            || v.batch != x.batch
-            || f.batch != x.batch
-        {
+        let x = RowsView::new(pose, "pose")?;
+        let v = RowsView::new(velocity, "velocity")?;
+        let f = RowsView::new(force, "force")?;
+        let n = x.len();
+        if v.len() != n || f.len() != n || v.batch != x.batch || f.batch != x.batch {
             return Err(value(format!(
                 "pose, velocity and force must have the same shape, got {} / {} / {} rows",
-                x.rows.len(),
-                v.rows.len(),
-                f.rows.len()
+                n,
+                v.len(),
+                f.len()
             )));
         }
-        let stab = core::Baumgarte::default();
         let robot = &self.inner;
         match form {
             "minimal" if !return_reactions => {
-                let mut out = vec![Vec3::zeros(); x.rows.len()];
-                py.detach(|| robot.forward_dynamics_batch(&x.rows, &v.rows, &f.rows, &w, &mut out))
-                    .map_err(|e| kin_at(e.error, x.batch.then_some(e.index)))?;
-                Ok(rows_out(py, &out, x.batch))
+                // The rows read in place (C-contiguous float64: no copy) and the output
+                // written in place, the GIL released while the core's batch runs (on all
+                // cores from 512 rows; serially below, where rayon's overhead dominates).
+                let (xs, vs, fs) = (x.rows(), v.rows(), f.rows());
+                rows_into(py, n, x.batch, |out| {
+                    py.detach(|| robot.forward_dynamics_batch(&xs, &vs, &fs, &w, out))
+                        .map_err(|e| kin_at(e.error, x.batch.then_some(e.index)))
+                })
             }
             "minimal" | "kkt" | "quasi" => {
                 if return_reactions && x.batch {
@@ -651,22 +647,24 @@ impl PyRobot {
                         "return_reactions=True takes a single state, not a batch",
                     ));
                 }
-                let mut acc = Vec::with_capacity(x.rows.len());
+                let stab = core::Baumgarte::default();
+                let (xs, vs, fs) = (x.rows(), v.rows(), f.rows());
+                let mut acc = Vec::with_capacity(n);
                 let mut reactions = [core::Vec2::zeros(); 3];
-                for k in 0..x.rows.len() {
+                for k in 0..n {
                     let at = |e| kin_at(e, x.batch.then_some(k));
-                    let js = robot.joint_state(&x.rows[k], &v.rows[k]).map_err(at)?;
+                    let js = robot.joint_state(&xs[k], &vs[k]).map_err(at)?;
                     let a = match form {
                         "quasi" => robot
-                            .forward_dynamics_quasi(&js, &f.rows[k], &w, &stab)
+                            .forward_dynamics_quasi(&js, &fs[k], &w, &stab)
                             .map_err(at)?,
                         _ => robot
-                            .forward_dynamics_kkt(&js, &f.rows[k], &w, &stab)
+                            .forward_dynamics_kkt(&js, &fs[k], &w, &stab)
                             .map_err(at)?,
                     };
                     let pa = if form == "minimal" {
                         robot
-                            .forward_dynamics(&x.rows[k], &v.rows[k], &f.rows[k], &w)
+                            .forward_dynamics(&xs[k], &vs[k], &fs[k], &w)
                             .map_err(at)?
                     } else {
                         a.platform
