@@ -10,8 +10,9 @@ Kinematics: the median over repeats of poses per second for a batch of N poses, 
 pose (guess=None) and from a warm start (guess = the true pose + 1e-3), and the same for the
 inverse kinematics. Dynamics: ``robot.forward_dynamics(x, v, f)`` on one state of three
 contiguous float64 (3,) arrays, best of 5 × 300 000 calls (timeit), and on (N, 3) arrays for
-each N of ``--fd-sizes`` (median over repeats, at least 0.2 s of calls per N). Wall-clock time
-of the whole call, conversions included.
+each N of ``--fd-sizes`` (median and fastest over repeats, at least 0.2 s of calls per N; on a
+shared machine the fastest is the steadier figure). Wall-clock time of the whole call,
+conversions included.
 """
 
 from __future__ import annotations
@@ -75,10 +76,11 @@ def dynamics(robot: rpr3.Robot, sizes: list[int], repeats: int) -> None:
             assert np.array_equal(out[k], fd(xs[k], vs[k], fs[k]))
         reps = max(repeats, int(0.2 / max(n * 1e-7, 1e-6)))
         batch = functools.partial(fd, xs, vs, fs)
-        t = statistics.median(wall_times(batch, reps, warmups=3))
+        times = wall_times(batch, reps, warmups=3)
+        t, best = statistics.median(times), min(times)
         print(
-            f"  batch N = {n:7d}: {t * 1e3:9.3f} ms  {n / t / 1e6:7.2f} M states/s  "
-            f"(median of {reps})"
+            f"  batch N = {n:7d}: {t * 1e3:9.3f} ms  {n / t / 1e6:7.2f} M states/s median, "
+            f"{n / best / 1e6:7.2f} best (of {reps})"
         )
 
 
