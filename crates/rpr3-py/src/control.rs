@@ -424,6 +424,21 @@ fn check_ref_error(r: &Py<PyReference>) -> PyResult<()> {
     }
 }
 
+/// One controller call from Python: the state `(pose, velocity)` read ([`state_args`]),
+/// `control` run on it, then the first exception a callable `reference` raised meanwhile
+/// (it wins over the controller's own outcome), then the controller's error mapped.
+fn controller_call<T>(
+    reference: &Py<PyReference>,
+    pose: &Bound<'_, PyAny>,
+    velocity: &Bound<'_, PyAny>,
+    control: impl FnOnce(&Pose, &Vec3) -> Result<T, core::ControlError>,
+) -> PyResult<T> {
+    let (x, v) = state_args(pose, velocity)?;
+    let out = control(&x, &v);
+    check_ref_error(reference)?;
+    out.map_err(crate::errors::control)
+}
+
 macro_rules! controller_common {
     ($ty:ident) => {
         #[pymethods]
@@ -441,10 +456,9 @@ macro_rules! controller_common {
                 pose: Bound<'py, PyAny>,
                 velocity: Bound<'py, PyAny>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-                let (x, v) = state_args(&pose, &velocity)?;
-                let tau = self.inner.control(t, &x, &v);
-                check_ref_error(&self.reference)?;
-                let tau = tau.map_err(crate::errors::control)?;
+                let tau = controller_call(&self.reference, &pose, &velocity, |x, v| {
+                    self.inner.control(t, x, v)
+                })?;
                 Ok(vec3_out(py, &tau))
             }
         }
@@ -625,7 +639,7 @@ pub struct PyLimited {
 #[pymethods]
 impl PyLimited {
     #[new]
-    #[pyo3(signature = (model, reference, force_limit=None, kp=None, kv=None, *, force_min=None, force_max=None, horizon=ForceLimits::symmetric(1.0).horizon), text_signature = "(model, reference, force_limit=None, kp=None, kv=None, *, force_min=None, force_max=None, horizon=0.05)")]
+    #[pyo3(signature = (model, reference, force_limit=None, kp=None, kv=None, *, force_min=None, force_max=None, horizon=ForceLimits::DEFAULT_HORIZON), text_signature = "(model, reference, force_limit=None, kp=None, kv=None, *, force_min=None, force_max=None, horizon=0.05)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -640,35 +654,10 @@ impl PyLimited {
     ) -> PyResult<Self> {
         let r = to_reference(py, &reference)?;
         let g = gains_or_default(kp, kv)?;
-        let mut lim = match force_limit {
-            Some(l) if l.is_finite() && l > 0.0 => ForceLimits::symmetric(l),
-            Some(l) => {
-                return Err(value(format!(
-                    "force_limit must be finite and > 0, got {l}"
-                )));
-            }
-            None if force_min.is_some() && force_max.is_some() => ForceLimits::symmetric(1.0),
-            None => return Err(value("give force_limit, or force_min and force_max")),
-        };
-        if let Some(m) = &force_min {
-            lim.min = vec3(m, "force_min")?;
-        }
-        if let Some(m) = &force_max {
-            lim.max = vec3(m, "force_max")?;
-        }
-        if (0..3).any(|i| !(lim.min[i] < lim.max[i])) {
-            return Err(value(format!(
-                "force_min must be < force_max, got {:?} and {:?}",
-                lim.min.as_slice(),
-                lim.max.as_slice()
-            )));
-        }
-        if !(horizon.is_finite() && horizon >= 0.0) {
-            return Err(value(format!(
-                "horizon must be finite and >= 0, got {horizon}"
-            )));
-        }
-        lim.horizon = horizon;
+        let force_min = force_min.map(|m| vec3(&m, "force_min")).transpose()?;
+        let force_max = force_max.map(|m| vec3(&m, "force_max")).transpose()?;
+        let lim = ForceLimits::from_options(force_limit, force_min, force_max, horizon)
+            .map_err(crate::errors::force_limits)?;
         let inner = core::control::OperationalComputedTorque {
             model: model.inner.clone(),
             reference: Shared(r.clone_ref(py)),
@@ -692,10 +681,10 @@ impl PyLimited {
         pose: Bound<'py, PyAny>,
         velocity: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (x, v) = state_args(&pose, &velocity)?;
-        let rep = self.inner.control(t, &x, &v);
-        check_ref_error(&self.reference)?;
-        let rep = rep.map_err(crate::errors::control)?;
+        let inner = &mut self.inner;
+        let rep = controller_call(&self.reference, &pose, &velocity, |x, v| {
+            inner.control(t, x, v)
+        })?;
         self.inner.reports.push(rep);
         Ok(vec3_out(py, &rep.applied))
     }
@@ -813,15 +802,18 @@ impl PyScenarioResult {
     /// zero), ``min_abs_det``, ``peak_force``, ``limits_active_fraction``.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = &self.inner.summary;
-        let d = PyDict::new(py);
-        d.set_item("final_error", s.final_error)?;
-        d.set_item("peak_error", s.peak_error)?;
-        d.set_item("settling_time", s.settling_time)?;
-        d.set_item("min_abs_det", s.min_abs_det)?;
-        d.set_item("peak_force", s.peak_force)?;
-        d.set_item("limits_active_fraction", s.limits_active_fraction)?;
-        Ok(d)
+        crate::convert::fields_dict!(
+            py,
+            self.inner.summary,
+            [
+                final_error,
+                peak_error,
+                settling_time,
+                min_abs_det,
+                peak_force,
+                limits_active_fraction
+            ]
+        )
     }
     fn __len__(&self) -> usize {
         self.inner.t.len()

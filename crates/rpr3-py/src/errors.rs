@@ -212,6 +212,12 @@ pub fn control(e: ControlError) -> PyErr {
     }
 }
 
+/// Force limits that cannot be built → `ValueError` naming the argument (`force_limit`,
+/// `force_min`, `force_max` or `horizon`).
+pub fn force_limits(e: core::control::ForceLimitsError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
 /// Invalid CLIK settings → `ValueError`.
 pub fn clik(e: core::ClikError) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -314,6 +320,14 @@ pub fn check_args(args: &[(&'static str, f64)]) -> PyResult<()> {
 pub fn finite_result(quantity: &'static str, v: f64) -> PyResult<f64> {
     rpr3_core::domain::check_result(quantity, [v].iter()).map_err(kin)?;
     Ok(v)
+}
+
+/// A resource a Python object holds until it is closed: `Ok` while it is open, else the
+/// `ValueError` "{what} is closed".
+pub fn open<T>(inner: &mut Option<T>, what: impl FnOnce() -> String) -> PyResult<&mut T> {
+    inner
+        .as_mut()
+        .ok_or_else(|| value(format!("{} is closed", what())))
 }
 
 /// A `ValueError` with a message.

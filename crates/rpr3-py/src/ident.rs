@@ -4,7 +4,7 @@
 //! `track_pendulum`, is added by `rpr3/__init__.py` from `rpr3/_ident.py`.
 
 use crate::convert::{
-    Arr, dmat_out as dmat, per_state, rows_array as rows_arr, rows3, scalars_array as vec1, series,
+    Arr, dmat_out as dmat, per_motion, rows_array as rows_arr, rows3, scalars_array as vec1, series,
 };
 use crate::errors::{ident as ident_err, value};
 use crate::robot::PyRobot;
@@ -181,7 +181,7 @@ impl PyObservability {
 /// ValueError for a ``xi`` of the wrong length or not finite, an unknown parametrization,
 /// an ``order`` out of range or a ``tol`` outside (0, 1).
 #[pyfunction]
-#[pyo3(signature = (xi, tau=input().tau, tau_dot=input().tau_dot, parametrization="linear", autonomous=observability().autonomous, *, tau_ddot=input().tau_ddot, gravity=9.81, order=None, tol=observability().tolerance), text_signature = "(xi, tau=1.0, tau_dot=0.0, parametrization='linear', autonomous=False, *, tau_ddot=0.0, gravity=9.81, order=None, tol=1e-09)")]
+#[pyo3(signature = (xi, tau=input().tau, tau_dot=input().tau_dot, parametrization="linear", autonomous=observability().autonomous, *, tau_ddot=input().tau_ddot, gravity=core::Pendulum::STANDARD_GRAVITY, order=None, tol=observability().tolerance), text_signature = "(xi, tau=1.0, tau_dot=0.0, parametrization='linear', autonomous=False, *, tau_ddot=0.0, gravity=9.81, order=None, tol=1e-09)")]
 #[allow(clippy::too_many_arguments)]
 fn pendulum_observability(
     py: Python<'_>,
@@ -278,7 +278,7 @@ impl PyPendulum {
     /// gravity g (m/s²). Raises ValueError for m ≤ 0, I_z1 < 0, m·d² + I_z1 = 0 or a
     /// non-finite value.
     #[staticmethod]
-    #[pyo3(signature = (mass, distance, inertia, gravity=9.81))]
+    #[pyo3(signature = (mass, distance, inertia, gravity=core::Pendulum::STANDARD_GRAVITY), text_signature = "(mass, distance, inertia, gravity=9.81)")]
     fn physical(
         py: Python<'_>,
         mass: f64,
@@ -651,13 +651,10 @@ fn regressor(
     friction: bool,
 ) -> PyResult<PyRegressor> {
     let layout = core::ParameterLayout::new(&robot.inner, options_for(shared, friction));
-    let args = [
-        (&pose, "pose"),
-        (&velocity, "velocity"),
-        (&acceleration, "acceleration"),
-    ];
-    let (items, batch) =
-        per_state(args, |[x, v, a]| layout.regressor(&robot.inner, x, v, a))?.into_vec();
+    let (items, batch) = per_motion(&pose, &velocity, &acceleration, |x, v, a| {
+        layout.regressor(&robot.inner, x, v, a)
+    })?
+    .into_vec();
     Ok(PyRegressor {
         names: layout.names(),
         items,
@@ -1004,12 +1001,9 @@ impl PyIdentification {
         velocity: Bound<'py, PyAny>,
         acceleration: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let args = [
-            (&pose, "pose"),
-            (&velocity, "velocity"),
-            (&acceleration, "acceleration"),
-        ];
-        let tau = per_state(args, |[x, v, a]| self.inner.predict(x, v, a))?;
+        let tau = per_motion(&pose, &velocity, &acceleration, |x, v, a| {
+            self.inner.predict(x, v, a)
+        })?;
         Ok(tau.into_py(py))
     }
     fn __repr__(&self) -> String {

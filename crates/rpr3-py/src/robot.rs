@@ -1,8 +1,8 @@
 //! `rpr3.Robot`: a thin wrapper of `rpr3_core::Robot`.
 
 use crate::convert::{
-    Arr, States, anchors, array_arg, exact3, mat_out, per_state, rows_out, rows3, state_args, vec3,
-    vec3_arg, vec3_out,
+    Arr, RowsView, States, anchors, exact3, mat_out, per_motion, per_pose, per_state, rows_into,
+    rows_out, rows3, state_args, vec3, vec3_arg, vec3_out,
 };
 use crate::errors::{kin, kin_at, value};
 use numpy::ndarray::{Array1, Array2};
@@ -248,7 +248,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let q = per_state([(&pose, "pose")], |[x]| {
+        let q = per_pose(&pose, |x| {
             let mut q = [Vec3::zeros()];
             self.inner
                 .leg_lengths_batch(std::slice::from_ref(x), &mut q)
@@ -270,8 +270,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (iks, batch) =
-            per_state([(&pose, "pose")], |[x]| self.inner.inverse_kinematics(x))?.into_vec();
+        let (iks, batch) = per_pose(&pose, |x| self.inner.inverse_kinematics(x))?.into_vec();
         let column = |f: fn(&core::InverseKinematics) -> Vec3| {
             rows_out(py, &iks.iter().map(f).collect::<Vec<_>>(), batch)
         };
@@ -297,7 +296,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.jacobian(x)).map(|s| s.into_py(py))
+        per_pose(&pose, |x| self.inner.jacobian(x)).map(|s| s.into_py(py))
     }
 
     /// The time derivative of J_A along ``velocity`` ẋ (ẋ, ẏ per s, φ̇ rad/s): (3, 3), so that
@@ -514,11 +513,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyDict>> {
         let x = vec3_arg(&pose, "pose")?;
         let f = self.inner.null_space_facts(&x).map_err(kin)?;
-        let d = PyDict::new(py);
-        d.set_item("actuated", f.actuated)?;
-        d.set_item("passive", f.passive)?;
-        d.set_item("platform", f.platform)?;
-        Ok(d)
+        crate::convert::fields_dict!(py, f, [actuated, passive, platform])
     }
 
     /// det J_A (length units² per rad): (3,) → float, (N, 3) → (N,); ``pose`` is (x, y, φ) in
@@ -530,7 +525,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.singularity_det(x))?.into_py(py)
+        per_pose(&pose, |x| self.inner.singularity_det(x))?.into_py(py)
     }
 
     /// Inverse condition number of the unit-free J_A (0 at a singularity, 1 isotropic; no
@@ -543,7 +538,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.conditioning(x))?.into_py(py)
+        per_pose(&pose, |x| self.inner.conditioning(x))?.into_py(py)
     }
 
     /// The exact singularity locus at orientation ``phi``, as a dict: ``kind`` is
@@ -607,9 +602,9 @@ impl PyRobot {
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
-        pose: Bound<'py, PyAny>,
-        velocity: Bound<'py, PyAny>,
-        force: Bound<'py, PyAny>,
+        pose: &Bound<'py, PyAny>,
+        velocity: &Bound<'py, PyAny>,
+        force: &Bound<'py, PyAny>,
         form: &str,
         wrench: Option<Arr<'py>>,
         return_reactions: bool,
@@ -617,38 +612,34 @@ impl PyRobot {
         let w = wrench_or_zero(wrench.as_ref())?;
         // One state given as float64 (3,) arrays: read in place, no conversion at all.
         if form == "minimal" && !return_reactions {
-            if let (Some(x), Some(v), Some(f)) = (exact3(&pose), exact3(&velocity), exact3(&force))
-            {
+            if let (Some(x), Some(v), Some(f)) = (exact3(pose), exact3(velocity), exact3(force)) {
                 let a = self.inner.forward_dynamics(&x, &v, &f, &w).map_err(kin)?;
                 return Ok(vec3_out(py, &a).into_any());
             }
         }
-        let pose = array_arg(&pose, "pose")?;
-        let velocity = array_arg(&velocity, "velocity")?;
-        let force = array_arg(&force, "force")?;
-        let x = rows3(&pose, "pose")?;
-        let v = rows3(&velocity, "velocity")?;
-        let f = rows3(&force, "force")?;
-        if v.rows.len() != x.rows.len()
-            || f.rows.len() != x.rows.len()
-            || v.batch != x.batch
-            || f.batch != x.batch
-        {
+        let x = RowsView::new(pose, "pose")?;
+        let v = RowsView::new(velocity, "velocity")?;
+        let f = RowsView::new(force, "force")?;
+        let n = x.len();
+        if v.len() != n || f.len() != n || v.batch != x.batch || f.batch != x.batch {
             return Err(value(format!(
                 "pose, velocity and force must have the same shape, got {} / {} / {} rows",
-                x.rows.len(),
-                v.rows.len(),
-                f.rows.len()
+                n,
+                v.len(),
+                f.len()
             )));
         }
-        let stab = core::Baumgarte::default();
         let robot = &self.inner;
         match form {
             "minimal" if !return_reactions => {
-                let mut out = vec![Vec3::zeros(); x.rows.len()];
-                py.detach(|| robot.forward_dynamics_batch(&x.rows, &v.rows, &f.rows, &w, &mut out))
-                    .map_err(|e| kin_at(e.error, x.batch.then_some(e.index)))?;
-                Ok(rows_out(py, &out, x.batch))
+                // The rows read in place (C-contiguous float64: no copy) and the output
+                // written in place, the GIL released while the core's batch runs (on all
+                // cores from 512 rows; serially below, where rayon's overhead dominates).
+                let (xs, vs, fs) = (x.rows(), v.rows(), f.rows());
+                rows_into(py, n, x.batch, |out| {
+                    py.detach(|| robot.forward_dynamics_batch(&xs, &vs, &fs, &w, out))
+                        .map_err(|e| kin_at(e.error, x.batch.then_some(e.index)))
+                })
             }
             "minimal" | "kkt" | "quasi" => {
                 if return_reactions && x.batch {
@@ -656,22 +647,24 @@ impl PyRobot {
                         "return_reactions=True takes a single state, not a batch",
                     ));
                 }
-                let mut acc = Vec::with_capacity(x.rows.len());
+                let stab = core::Baumgarte::default();
+                let (xs, vs, fs) = (x.rows(), v.rows(), f.rows());
+                let mut acc = Vec::with_capacity(n);
                 let mut reactions = [core::Vec2::zeros(); 3];
-                for k in 0..x.rows.len() {
+                for k in 0..n {
                     let at = |e| kin_at(e, x.batch.then_some(k));
-                    let js = robot.joint_state(&x.rows[k], &v.rows[k]).map_err(at)?;
+                    let js = robot.joint_state(&xs[k], &vs[k]).map_err(at)?;
                     let a = match form {
                         "quasi" => robot
-                            .forward_dynamics_quasi(&js, &f.rows[k], &w, &stab)
+                            .forward_dynamics_quasi(&js, &fs[k], &w, &stab)
                             .map_err(at)?,
                         _ => robot
-                            .forward_dynamics_kkt(&js, &f.rows[k], &w, &stab)
+                            .forward_dynamics_kkt(&js, &fs[k], &w, &stab)
                             .map_err(at)?,
                     };
                     let pa = if form == "minimal" {
                         robot
-                            .forward_dynamics(&x.rows[k], &v.rows[k], &f.rows[k], &w)
+                            .forward_dynamics(&xs[k], &vs[k], &fs[k], &w)
                             .map_err(at)?
                     } else {
                         a.platform
@@ -711,12 +704,9 @@ impl PyRobot {
         wrench: Option<Arr<'py>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let w = wrench_or_zero(wrench.as_ref())?;
-        let args = [
-            (&pose, "pose"),
-            (&velocity, "velocity"),
-            (&acceleration, "acceleration"),
-        ];
-        let tau = per_state(args, |[x, v, a]| self.inner.inverse_dynamics(x, v, a, &w))?;
+        let tau = per_motion(&pose, &velocity, &acceleration, |x, v, a| {
+            self.inner.inverse_dynamics(x, v, a, &w)
+        })?;
         Ok(tau.into_py(py))
     }
 
@@ -755,7 +745,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.mass_matrix(x)).map(|s| s.into_py(py))
+        per_pose(&pose, |x| self.inner.mass_matrix(x)).map(|s| s.into_py(py))
     }
 
     /// The bias forces h(x, ẋ) (3,) of the minimal form (Coriolis and centrifugal terms minus
@@ -801,7 +791,7 @@ impl PyRobot {
         py: Python<'py>,
         pose: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        per_state([(&pose, "pose")], |[x]| self.inner.potential_energy(x))?.into_py(py)
+        per_pose(&pose, |x| self.inner.potential_energy(x))?.into_py(py)
     }
 
     /// The locus det J_A = 0 at orientation ``phi`` found numerically on a grid (any
@@ -818,14 +808,9 @@ impl PyRobot {
         y_range: Option<(f64, f64)>,
         resolution: Option<Arr<'py>>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>)> {
-        let mut grid = core::LocusGrid::around(&self.inner, 200);
-        if let Some(x) = x_range {
-            grid.x = x;
-        }
-        if let Some(y) = y_range {
-            grid.y = y;
-        }
-        (grid.nx, grid.ny) = crate::workspace::resolution(resolution, 200)?;
+        let grid = crate::workspace::grid_args(x_range, y_range, resolution, |n| {
+            Ok(core::LocusGrid::around(&self.inner, n))
+        })?;
         let robot = &self.inner;
         let l = py
             .detach(|| robot.singularity_locus(phi, &grid))
