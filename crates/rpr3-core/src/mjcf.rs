@@ -27,7 +27,7 @@
 //! relative error of order `(1 − d)` (`d` the impedance, [`MjcfSettings::impedance`]).
 
 use crate::error::KinematicsError;
-use crate::math::{Pose, Vec3};
+use crate::math::{Pose, Vec2, Vec3};
 use crate::robot::Robot;
 use std::fmt::Write;
 
@@ -79,6 +79,40 @@ pub struct MjcfError {
 
 fn f(v: f64) -> String {
     format!("{v:?}")
+}
+
+/// `<site name pos="x y 0" size>`, indented by `indent`.
+fn site(w: &mut String, indent: &str, name: &str, at: Vec2, size: f64) {
+    let _ = writeln!(
+        w,
+        "{indent}<site name=\"{name}\" pos=\"{} {} 0\" size=\"{}\"/>",
+        f(at.x),
+        f(at.y),
+        f(size)
+    );
+}
+
+/// The `<inertial>` of a slender bar along x: centre at `centre` on the axis, mass `mass`,
+/// transverse inertia `inertia` (the axial one 1e-6 of it).
+fn bar_inertial(w: &mut String, indent: &str, centre: f64, mass: f64, inertia: f64) {
+    let _ = writeln!(
+        w,
+        "{indent}<inertial pos=\"{} 0 0\" mass=\"{}\" diaginertia=\"{} {} {}\"/>",
+        f(centre),
+        f(mass),
+        f(1e-6 * inertia),
+        f(inertia),
+        f(inertia)
+    );
+}
+
+/// A drawn capsule (no contact, no mass) `fromto` (already formatted), of radius `size`.
+fn capsule(w: &mut String, indent: &str, fromto: &str, size: f64, rgba: &str) {
+    let _ = writeln!(
+        w,
+        "{indent}<geom type=\"capsule\" fromto=\"{fromto}\" size=\"{}\" contype=\"0\" conaffinity=\"0\" mass=\"0\" rgba=\"{rgba}\"/>",
+        f(size)
+    );
 }
 
 impl Robot {
@@ -165,13 +199,7 @@ impl Robot {
             let i1 = (m1 * l.cylinder_length.powi(2) / 12.0).max(f64::MIN_POSITIVE);
             let i2 = l.piston_mass * l.piston_length.powi(2) / 12.0;
             let st = d.strokes[i];
-            let _ = writeln!(
-                w,
-                "    <site name=\"base_anchor_{i}\" pos=\"{} {} 0\" size=\"{}\"/>",
-                f(b.x),
-                f(b.y),
-                f(radius)
-            );
+            site(w, "    ", &format!("base_anchor_{i}"), b, radius);
             let _ = writeln!(
                 w,
                 "    <body name=\"cylinder_{i}\" pos=\"{} {} 0\">",
@@ -183,21 +211,9 @@ impl Robot {
                 "      <joint name=\"base_{i}\" type=\"hinge\" axis=\"0 0 1\" damping=\"{}\"/>",
                 f(d.damping.base_joint[i])
             );
-            let _ = writeln!(
-                w,
-                "      <inertial pos=\"{} 0 0\" mass=\"{}\" diaginertia=\"{} {} {}\"/>",
-                f(l.cylinder_length / 2.0),
-                f(m1),
-                f(1e-6 * i1),
-                f(i1),
-                f(i1)
-            );
-            let _ = writeln!(
-                w,
-                "      <geom type=\"capsule\" fromto=\"0 0 0 {} 0 0\" size=\"{}\" contype=\"0\" conaffinity=\"0\" mass=\"0\" rgba=\"0.5 0.5 0.6 1\"/>",
-                f(l.cylinder_length),
-                f(radius)
-            );
+            bar_inertial(w, "      ", l.cylinder_length / 2.0, m1, i1);
+            let fromto = format!("0 0 0 {} 0 0", f(l.cylinder_length));
+            capsule(w, "      ", &fromto, radius, "0.5 0.5 0.6 1");
             let _ = writeln!(w, "      <body name=\"piston_{i}\">");
             let _ = writeln!(
                 w,
@@ -206,21 +222,9 @@ impl Robot {
                 f(st.max),
                 f(d.damping.actuated[i])
             );
-            let _ = writeln!(
-                w,
-                "        <inertial pos=\"{} 0 0\" mass=\"{}\" diaginertia=\"{} {} {}\"/>",
-                f(-l.piston_length / 2.0),
-                f(l.piston_mass),
-                f(1e-6 * i2),
-                f(i2),
-                f(i2)
-            );
-            let _ = writeln!(
-                w,
-                "        <geom type=\"capsule\" fromto=\"{} 0 0 0 0 0\" size=\"{}\" contype=\"0\" conaffinity=\"0\" mass=\"0\" rgba=\"0.8 0.4 0.2 1\"/>",
-                f(-l.piston_length),
-                f(radius / 2.0)
-            );
+            bar_inertial(w, "        ", -l.piston_length / 2.0, l.piston_mass, i2);
+            let fromto = format!("{} 0 0 0 0 0", f(-l.piston_length));
+            capsule(w, "        ", &fromto, radius / 2.0, "0.8 0.4 0.2 1");
             let _ = writeln!(
                 w,
                 "        <site name=\"tip_{i}\" pos=\"0 0 0\" size=\"{}\"/>",
@@ -251,22 +255,9 @@ impl Robot {
         );
         for i in 0..3 {
             let (p, q) = (d.platform[i], d.platform[(i + 1) % 3]);
-            let _ = writeln!(
-                w,
-                "      <site name=\"anchor_{i}\" pos=\"{} {} 0\" size=\"{}\"/>",
-                f(p.x),
-                f(p.y),
-                f(radius)
-            );
-            let _ = writeln!(
-                w,
-                "      <geom type=\"capsule\" fromto=\"{} {} 0 {} {} 0\" size=\"{}\" contype=\"0\" conaffinity=\"0\" mass=\"0\" rgba=\"0.2 0.5 0.8 1\"/>",
-                f(p.x),
-                f(p.y),
-                f(q.x),
-                f(q.y),
-                f(radius / 2.0)
-            );
+            site(w, "      ", &format!("anchor_{i}"), p, radius);
+            let fromto = format!("{} {} 0 {} {} 0", f(p.x), f(p.y), f(q.x), f(q.y));
+            capsule(w, "      ", &fromto, radius / 2.0, "0.2 0.5 0.8 1");
         }
         let _ = writeln!(w, "    </body>");
         let _ = writeln!(w, "  </worldbody>");
@@ -339,5 +330,66 @@ impl Robot {
             qvel[6 + k] = velocity[k];
         }
         Ok((qpos, qvel))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MjcfSettings;
+    use crate::Robot;
+    use crate::robot::test_designs::general;
+
+    /// The numbers of the attributes `key="…"` of every element `<tag …>`, in order.
+    fn attributes(xml: &str, tag: &str, key: &str) -> Vec<Vec<f64>> {
+        xml.lines()
+            .filter(|l| l.trim_start().starts_with(&format!("<{tag} ")))
+            .map(|l| {
+                let at = l.find(&format!(" {key}=\"")).expect(key) + key.len() + 3;
+                let end = at + l[at..].find('"').unwrap();
+                l[at..end].split(' ').map(|v| v.parse().unwrap()).collect()
+            })
+            .collect()
+    }
+
+    /// The sites sit on the anchors, the bars' inertials carry the legs' masses, centres and
+    /// `m·d²/12`, the capsules span the cylinders, the pistons and the platform's sides.
+    #[test]
+    fn sites_inertials_and_capsules_follow_the_description() {
+        let r = Robot::new(general()).unwrap();
+        let d = r.description();
+        let xml = r.to_mjcf(&MjcfSettings::default()).unwrap();
+        let pos = attributes(&xml, "site", "pos");
+        let size = attributes(&xml, "site", "size");
+        assert_eq!(pos.len(), 9);
+        for i in 0..3 {
+            let (b, p) = (d.base[i], d.platform[i]);
+            assert_eq!(pos[2 * i], vec![b.x, b.y, 0.0]);
+            assert_eq!(pos[2 * i + 1], vec![0.0; 3]);
+            assert_eq!(pos[6 + i], vec![p.x, p.y, 0.0]);
+        }
+        assert!(size.iter().all(|s| s == &size[0]));
+        let (mass, centre) = (
+            attributes(&xml, "inertial", "mass"),
+            attributes(&xml, "inertial", "pos"),
+        );
+        let diag = attributes(&xml, "inertial", "diaginertia");
+        for (i, l) in d.legs.iter().enumerate() {
+            let (c, p) = (2 * i, 2 * i + 1);
+            assert_eq!(mass[c][0], l.cylinder_mass);
+            assert_eq!(centre[c][0], l.cylinder_length / 2.0);
+            let i1 = l.cylinder_mass * l.cylinder_length.powi(2) / 12.0;
+            assert_eq!(diag[c], vec![1e-6 * i1, i1, i1]);
+            assert_eq!(mass[p][0], l.piston_mass);
+            assert_eq!(centre[p][0], -l.piston_length / 2.0);
+            let i2 = l.piston_mass * l.piston_length.powi(2) / 12.0;
+            assert_eq!(diag[p], vec![1e-6 * i2, i2, i2]);
+        }
+        let fromto = attributes(&xml, "geom", "fromto");
+        for (i, l) in d.legs.iter().enumerate() {
+            assert_eq!(fromto[2 * i], vec![0.0, 0.0, 0.0, l.cylinder_length, 0.0, 0.0]);
+            assert_eq!(fromto[2 * i + 1], vec![-l.piston_length, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            let (p, q) = (d.platform[i], d.platform[(i + 1) % 3]);
+            assert_eq!(fromto[6 + i], vec![p.x, p.y, 0.0, q.x, q.y, 0.0]);
+        }
     }
 }
