@@ -40,52 +40,27 @@ pub(crate) const EVENTS: usize = 3;
 /// (`/rpr/platform` first: it opens a step for the reader).
 pub(crate) const SIGNALS: usize = 4;
 
+const fn channel(topic: &'static str, payload: Payload) -> Channel {
+    Channel { topic, payload }
+}
+
+const fn signal(topic: &'static str, table: &'static SignalTopic) -> Channel {
+    channel(topic, Payload::Signal(table))
+}
+
 /// Every channel, by number.
 pub(crate) const CHANNELS: &[Channel] = &[
-    Channel {
-        topic: "/tf",
-        payload: Payload::Transforms,
-    },
-    Channel {
-        topic: "/scene/base",
-        payload: Payload::Scene,
-    },
-    Channel {
-        topic: "/scene/mechanism",
-        payload: Payload::Scene,
-    },
-    Channel {
-        topic: "/rpr/events",
-        payload: Payload::Events,
-    },
-    Channel {
-        topic: "/rpr/platform",
-        payload: Payload::Signal(&signals::PLATFORM),
-    },
-    Channel {
-        topic: "/rpr/reference",
-        payload: Payload::Signal(&signals::REFERENCE),
-    },
-    Channel {
-        topic: "/rpr/legs",
-        payload: Payload::Signal(&signals::LEGS),
-    },
-    Channel {
-        topic: "/rpr/error",
-        payload: Payload::Signal(&signals::ERROR),
-    },
-    Channel {
-        topic: "/rpr/jacobian",
-        payload: Payload::Signal(&signals::JACOBIAN),
-    },
-    Channel {
-        topic: "/rpr/dynamics",
-        payload: Payload::Signal(&signals::DYNAMICS),
-    },
-    Channel {
-        topic: "/rpr/limits",
-        payload: Payload::Signal(&signals::LIMITS),
-    },
+    channel("/tf", Payload::Transforms),
+    channel("/scene/base", Payload::Scene),
+    channel("/scene/mechanism", Payload::Scene),
+    channel("/rpr/events", Payload::Events),
+    signal("/rpr/platform", &signals::PLATFORM),
+    signal("/rpr/reference", &signals::REFERENCE),
+    signal("/rpr/legs", &signals::LEGS),
+    signal("/rpr/error", &signals::ERROR),
+    signal("/rpr/jacobian", &signals::JACOBIAN),
+    signal("/rpr/dynamics", &signals::DYNAMICS),
+    signal("/rpr/limits", &signals::LIMITS),
 ];
 
 /// The signal channels: `(channel number, topic, its table)`, in step order.

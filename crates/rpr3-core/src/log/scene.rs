@@ -29,53 +29,26 @@ pub(crate) const BASE: &str = "base";
 /// The platform frame.
 pub(crate) const PLATFORM: &str = "platform";
 
-const TUBE: Color = Color {
-    r: 0.27,
-    g: 0.45,
-    b: 0.70,
-    a: 1.0,
-};
-const TUBE_OUT: Color = Color {
-    r: 0.90,
-    g: 0.15,
-    b: 0.10,
-    a: 1.0,
-};
-const PISTON: Color = Color {
-    r: 0.95,
-    g: 0.60,
-    b: 0.15,
-    a: 1.0,
-};
-const PLATE: Color = Color {
-    r: 0.10,
-    g: 0.65,
-    b: 0.55,
-    a: 0.9,
-};
-const PLATE_SINGULAR: Color = Color {
-    r: 0.95,
-    g: 0.80,
-    b: 0.10,
-    a: 0.9,
-};
-const JOINT: Color = Color {
-    r: 0.25,
-    g: 0.25,
-    b: 0.30,
-    a: 1.0,
-};
-const FRAME_LINE: Color = Color {
-    r: 0.55,
-    g: 0.55,
-    b: 0.60,
-    a: 1.0,
-};
-const GHOST: Color = Color {
-    r: 0.20,
-    g: 0.85,
-    b: 0.30,
-    a: 0.8,
+const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
+    Color { r, g, b, a }
+}
+
+const TUBE: Color = rgba(0.27, 0.45, 0.70, 1.0);
+const TUBE_OUT: Color = rgba(0.90, 0.15, 0.10, 1.0);
+const PISTON: Color = rgba(0.95, 0.60, 0.15, 1.0);
+const PLATE: Color = rgba(0.10, 0.65, 0.55, 0.9);
+const PLATE_SINGULAR: Color = rgba(0.95, 0.80, 0.10, 0.9);
+const JOINT: Color = rgba(0.25, 0.25, 0.30, 1.0);
+const FRAME_LINE: Color = rgba(0.55, 0.55, 0.60, 1.0);
+const GHOST: Color = rgba(0.20, 0.85, 0.30, 0.8);
+const LABEL: Color = rgba(0.9, 0.9, 0.9, 1.0);
+
+/// No rotation.
+const IDENTITY: Quaternion = Quaternion {
+    x: 0.0,
+    y: 0.0,
+    z: 0.0,
+    w: 1.0,
 };
 
 /// The rotation by `angle` about z.
@@ -111,6 +84,35 @@ fn pose_at(x: f64, y: f64, z: f64, q: Quaternion) -> Option<FxPose> {
         position: Some(v3(x, y, z)),
         orientation: Some(q),
     })
+}
+
+/// A point of the base plane.
+fn point(x: f64, y: f64) -> Point3 {
+    Point3 { x, y, z: 0.0 }
+}
+
+/// A closed outline through `points`, in its entity's frame.
+fn outline(thickness: f64, points: Vec<Point3>, color: Color) -> LinePrimitive {
+    LinePrimitive {
+        r#type: line_primitive::Type::LineLoop as i32,
+        pose: pose_at(0.0, 0.0, 0.0, IDENTITY),
+        thickness,
+        scale_invariant: false,
+        points,
+        color: Some(color),
+        ..Default::default()
+    }
+}
+
+/// A cylinder along its z axis at `pose`, `size` its diameters and length.
+fn cylinder(pose: Option<FxPose>, size: Vector3, color: Color) -> CylinderPrimitive {
+    CylinderPrimitive {
+        pose,
+        size: Some(size),
+        bottom_scale: 1.0,
+        top_scale: 1.0,
+        color: Some(color),
+    }
 }
 
 fn entity(frame: &str, id: &str) -> SceneEntity {
@@ -164,12 +166,6 @@ impl Scene {
         let (tube, piston) = (w, 0.6 * w);
         let b = robot.base();
         let c = centroid(b);
-        let ident = Quaternion {
-            x: 0.0,
-            y: 0.0,
-            z: 0.0,
-            w: 1.0,
-        };
         let tf = FrameTransforms {
             transforms: vec![
                 FrameTransform {
@@ -177,55 +173,37 @@ impl Scene {
                     parent_frame_id: WORLD.into(),
                     child_frame_id: BASE.into(),
                     translation: Some(v3(-s * c.x, -s * c.y, 0.0)),
-                    rotation: Some(ident),
+                    rotation: Some(IDENTITY),
                 },
                 FrameTransform {
                     timestamp: Some(Timestamp::new(0, 0)),
                     parent_frame_id: BASE.into(),
                     child_frame_id: PLATFORM.into(),
                     translation: Some(v3(0.0, 0.0, 0.0)),
-                    rotation: Some(ident),
+                    rotation: Some(IDENTITY),
                 },
             ],
         };
         // The base: its triangle, the base joints, labels. Logged once.
         let mut base_entity = entity(BASE, "base");
-        base_entity.lines.push(LinePrimitive {
-            r#type: line_primitive::Type::LineLoop as i32,
-            pose: pose_at(0.0, 0.0, 0.0, ident),
-            thickness: 0.25 * w * s,
-            scale_invariant: false,
-            points: b
-                .iter()
-                .map(|p| Point3 {
-                    x: s * p.x,
-                    y: s * p.y,
-                    z: 0.0,
-                })
-                .collect(),
-            color: Some(FRAME_LINE),
-            ..Default::default()
-        });
+        base_entity.lines.push(outline(
+            0.25 * w * s,
+            b.iter().map(|p| point(s * p.x, s * p.y)).collect(),
+            FRAME_LINE,
+        ));
         for (i, p) in b.iter().enumerate() {
-            base_entity.cylinders.push(CylinderPrimitive {
-                pose: pose_at(s * p.x, s * p.y, 0.0, ident),
-                size: Some(v3(2.2 * w * s, 2.2 * w * s, 1.2 * w * s)),
-                bottom_scale: 1.0,
-                top_scale: 1.0,
-                color: Some(JOINT),
-            });
+            base_entity.cylinders.push(cylinder(
+                pose_at(s * p.x, s * p.y, 0.0, IDENTITY),
+                v3(2.2 * w * s, 2.2 * w * s, 1.2 * w * s),
+                JOINT,
+            ));
             let out = (p - c).normalize() * 3.0 * w;
             base_entity.texts.push(TextPrimitive {
-                pose: pose_at(s * (p.x + out.x), s * (p.y + out.y), 0.0, ident),
+                pose: pose_at(s * (p.x + out.x), s * (p.y + out.y), 0.0, IDENTITY),
                 billboard: true,
                 font_size: 14.0,
                 scale_invariant: true,
-                color: Some(Color {
-                    r: 0.9,
-                    g: 0.9,
-                    b: 0.9,
-                    a: 1.0,
-                }),
+                color: Some(LABEL),
                 text: format!("B{}", i + 1),
             });
         }
@@ -241,13 +219,11 @@ impl Scene {
         for (i, &len) in cylinders.iter().enumerate() {
             let mut e = entity(BASE, &format!("leg{}", i + 1));
             for (d, len, color) in [(tube, len, TUBE), (piston, len, PISTON)] {
-                e.cylinders.push(CylinderPrimitive {
-                    pose: pose_at(0.0, 0.0, 0.0, ident),
-                    size: Some(v3(d * s, d * s, len * s)),
-                    bottom_scale: 1.0,
-                    top_scale: 1.0,
-                    color: Some(color),
-                });
+                e.cylinders.push(cylinder(
+                    pose_at(0.0, 0.0, 0.0, IDENTITY),
+                    v3(d * s, d * s, len * s),
+                    color,
+                ));
             }
             entities.push(e);
         }
@@ -255,30 +231,17 @@ impl Scene {
         let p = robot.platform();
         let mut plate = entity(PLATFORM, "platform");
         plate.triangles.push(TriangleListPrimitive {
-            pose: pose_at(0.0, 0.0, 0.5 * tube * s, ident),
-            points: p
-                .iter()
-                .map(|a| Point3 {
-                    x: s * a.x,
-                    y: s * a.y,
-                    z: 0.0,
-                })
-                .collect(),
+            pose: pose_at(0.0, 0.0, 0.5 * tube * s, IDENTITY),
+            points: p.iter().map(|a| point(s * a.x, s * a.y)).collect(),
             color: Some(PLATE),
             ..Default::default()
         });
         entities.push(plate);
         // The reference platform (when the run has a reference), an outline in the base frame.
         let mut ghost = entity(BASE, REFERENCE);
-        ghost.lines.push(LinePrimitive {
-            r#type: line_primitive::Type::LineLoop as i32,
-            pose: pose_at(0.0, 0.0, 0.0, ident),
-            thickness: 0.15 * w * s,
-            scale_invariant: false,
-            points: vec![Point3::default(); 3],
-            color: Some(GHOST),
-            ..Default::default()
-        });
+        ghost
+            .lines
+            .push(outline(0.15 * w * s, vec![Point3::default(); 3], GHOST));
         entities.push(ghost);
         Self {
             s,
@@ -369,11 +332,7 @@ impl Scene {
             } else if let Some(r) = reference {
                 let arms = robot.arms(r[2]);
                 for (pt, a) in e.lines[0].points.iter_mut().zip(arms) {
-                    *pt = Point3 {
-                        x: s * (r[0] + a.x),
-                        y: s * (r[1] + a.y),
-                        z: 0.0,
-                    };
+                    *pt = point(s * (r[0] + a.x), s * (r[1] + a.y));
                 }
             }
         }
