@@ -386,8 +386,14 @@ mod tests {
         }
         let fromto = attributes(&xml, "geom", "fromto");
         for (i, l) in d.legs.iter().enumerate() {
-            assert_eq!(fromto[2 * i], vec![0.0, 0.0, 0.0, l.cylinder_length, 0.0, 0.0]);
-            assert_eq!(fromto[2 * i + 1], vec![-l.piston_length, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            assert_eq!(
+                fromto[2 * i],
+                vec![0.0, 0.0, 0.0, l.cylinder_length, 0.0, 0.0]
+            );
+            assert_eq!(
+                fromto[2 * i + 1],
+                vec![-l.piston_length, 0.0, 0.0, 0.0, 0.0, 0.0]
+            );
             let (p, q) = (d.platform[i], d.platform[(i + 1) % 3]);
             assert_eq!(fromto[6 + i], vec![p.x, p.y, 0.0, q.x, q.y, 0.0]);
         }
