@@ -4,16 +4,32 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rpr3_core::ident::pendulum::ObservabilitySettings;
 use rpr3_core::ident::{
     Excitation, IdentificationSettings, ParameterLayout, ParameterOptions, Parametrization,
-    Pendulum, PendulumInput, PendulumSettings, ReconstructionSettings, Sample, identify,
-    pendulum_observability, reconstruct_pendulum, simulate_pendulum,
+    PendulumInput, ReconstructionSettings, Sample, identify, pendulum_observability,
+    reconstruct_pendulum,
 };
 use rpr3_core::{Pose, Robot, Vec3};
 use std::hint::black_box;
 use std::time::Duration;
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::excited_pendulum;
+
+/// Benchmark `f` at the state `(x, v, a)`, each hidden from the optimiser.
+fn bench_at_state<T>(
+    c: &mut Criterion,
+    name: &str,
+    (x, v, a): &(Pose, Vec3, Vec3),
+    mut f: impl FnMut(&Pose, &Vec3, &Vec3) -> T,
+) {
+    c.bench_function(name, |b| {
+        b.iter(|| f(black_box(x), black_box(v), black_box(a)))
+    });
+}
+
 fn regressor(c: &mut Criterion) {
     let r = Robot::reference();
-    let (x, v, a) = (
+    let state = (
         r.home_pose() + Pose::new(6.0, -3.0, 0.25),
         Vec3::new(2.0, -1.0, 0.3),
         Vec3::new(10.0, -4.0, 6.0),
@@ -30,32 +46,26 @@ fn regressor(c: &mut Criterion) {
     ] {
         let layout = ParameterLayout::new(&r, options);
         let mut cols = vec![Vec3::zeros(); layout.len()];
-        c.bench_function(&format!("regressor_platform_{name}"), |b| {
-            b.iter(|| {
+        bench_at_state(
+            c,
+            &format!("regressor_platform_{name}"),
+            &state,
+            |x, v, a| {
                 layout
-                    .platform_regressor_into(
-                        &r,
-                        black_box(&x),
-                        black_box(&v),
-                        black_box(&a),
-                        &mut cols,
-                    )
+                    .platform_regressor_into(&r, x, v, a, &mut cols)
                     .unwrap()
-            })
-        });
-        c.bench_function(&format!("regressor_actuator_{name}"), |b| {
-            b.iter(|| {
+            },
+        );
+        bench_at_state(
+            c,
+            &format!("regressor_actuator_{name}"),
+            &state,
+            |x, v, a| {
                 layout
-                    .actuator_regressor_into(
-                        &r,
-                        black_box(&x),
-                        black_box(&v),
-                        black_box(&a),
-                        &mut cols,
-                    )
+                    .actuator_regressor_into(&r, x, v, a, &mut cols)
                     .unwrap()
-            })
-        });
+            },
+        );
     }
 }
 
@@ -121,16 +131,7 @@ fn pendulum(c: &mut Criterion) {
             .unwrap()
         })
     });
-    let p = Pendulum::new(0.35, 4.905).unwrap();
-    let law = |t: f64, _: f64, _: f64| Ok(0.8 * (1.3 * t).sin() + 0.5 * (2.9 * t).cos());
-    let tr = simulate_pendulum(
-        &p,
-        -std::f64::consts::FRAC_PI_2,
-        0.0,
-        law,
-        &PendulumSettings::default(),
-    )
-    .unwrap();
+    let (_, tr) = excited_pendulum();
     let rs = ReconstructionSettings::default();
     c.bench_function("reconstruct_pendulum_10k", |b| {
         b.iter(|| reconstruct_pendulum(black_box(&tr.t), &tr.theta, &tr.torque, None, &rs).unwrap())

@@ -1,31 +1,14 @@
 //! Criterion benchmarks of the assembly modes and the workspace maps (issue 7 targets:
 //! all modes for one q ≤ 5 µs; a 200×200 conditioning map ≤ 20 ms).
 use criterion::{Criterion, criterion_group, criterion_main};
-use rpr3_core::{LocusGrid, ModeChangeSettings, Pose, Robot, RobotDescription, Stroke, Vec2, Vec3};
+use rpr3_core::{LocusGrid, ModeChangeSettings, Pose, Robot, Vec2, Vec3};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// The six-mode design of the tests (tests/modes_workspace.rs, `ipc_design`).
-fn ipc_design() -> Robot {
-    let (d1, d2, d3) = (17.04f64, 16.54f64, 20.84f64);
-    let x = (d1 * d1 + d3 * d3 - d2 * d2) / (2.0 * d1);
-    let mut d = RobotDescription::reference();
-    d.base = [
-        Vec2::new(0.0, 0.0),
-        Vec2::new(15.91, 0.0),
-        Vec2::new(0.0, 10.0),
-    ];
-    d.platform = [
-        Vec2::new(0.0, 0.0),
-        Vec2::new(d1, 0.0),
-        Vec2::new(x, (d3 * d3 - x * x).sqrt()),
-    ];
-    d.strokes = [Stroke {
-        min: 2.0,
-        max: 35.0,
-    }; 3];
-    Robot::new(d).unwrap()
-}
+/// The six-mode design of the tests.
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::ipc_design;
 
 fn modes(c: &mut Criterion) {
     let r = Robot::reference();

@@ -13,20 +13,8 @@ use rpr3_core::scenario::{ScenarioOptions, run_scenario};
 use rpr3_core::{ModeChangeSettings, Pose, Robot, RobotDescription, Stroke, Vec2, Vec3};
 use std::f64::consts::{FRAC_PI_6, PI, TAU};
 
-/// A small deterministic generator (no dependency).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+mod common;
+use common::{Lcg, ipc_design};
 
 fn with_strokes(mut d: RobotDescription, min: f64, max: f64) -> Robot {
     d.strokes = [Stroke { min, max }; 3];
@@ -363,30 +351,6 @@ fn assembly_mode_count_agrees_with_a_brute_force_scan() {
         seen.insert(m.assembly_modes);
     }
     assert!(seen.contains(&6) && seen.contains(&2), "{seen:?}");
-}
-
-/// The 3-RPR of Innocenti & Parenti-Castelli (J. Mech. Design 120(1), 1998), whose
-/// non-singular assembly-mode changes Zein, Wenger & Chablat drew (the figures of
-/// `tests/modes_workspace.rs`, written from memory of those papers).
-fn ipc_design() -> Robot {
-    let mut d = RobotDescription::reference();
-    d.base = [
-        Vec2::new(0.0, 0.0),
-        Vec2::new(15.91, 0.0),
-        Vec2::new(0.0, 10.0),
-    ];
-    let (d1, d2, d3): (f64, f64, f64) = (17.04, 16.54, 20.84);
-    let x = (d1 * d1 + d3 * d3 - d2 * d2) / (2.0 * d1);
-    d.platform = [
-        Vec2::new(0.0, 0.0),
-        Vec2::new(d1, 0.0),
-        Vec2::new(x, (d3 * d3 - x * x).sqrt()),
-    ];
-    d.strokes = [Stroke {
-        min: 2.0,
-        max: 35.0,
-    }; 3];
-    Robot::new(d).unwrap()
 }
 
 #[test]

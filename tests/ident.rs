@@ -3,11 +3,14 @@
 //! algebraic reconstruction against the noise level. Run with `--nocapture` for the tables.
 
 use rpr3_core::ident::{
-    ExcitationSettings, IdentificationSettings, ParameterLayout, ParameterOptions, Pendulum,
-    PendulumSettings, ReconstructionSettings, Sample, design_excitation,
-    estimate::samples_from_record, identify, reconstruct_pendulum, simulate_pendulum,
+    ExcitationSettings, IdentificationSettings, ParameterLayout, ParameterOptions,
+    ReconstructionSettings, Sample, design_excitation, estimate::samples_from_record, identify,
+    reconstruct_pendulum,
 };
 use rpr3_core::{ForceError, Pose, Robot, SimulationSettings, Vec3, simulate};
+
+mod common;
+use common::excited_pendulum;
 
 /// SplitMix64 and Box–Muller: seeded Gaussian noise.
 struct Noise(u64);
@@ -165,16 +168,7 @@ fn identification_from_a_simulated_run() {
 
 #[test]
 fn pendulum_reconstruction_against_noise() {
-    let p = Pendulum::new(0.35, 4.905).unwrap();
-    let law = |t: f64, _: f64, _: f64| Ok(0.8 * (1.3 * t).sin() + 0.5 * (2.9 * t).cos());
-    let tr = simulate_pendulum(
-        &p,
-        -std::f64::consts::FRAC_PI_2,
-        0.0,
-        law,
-        &PendulumSettings::default(),
-    )
-    .unwrap();
+    let (p, tr) = excited_pendulum();
     let taud: Vec<f64> =
         tr.t.iter()
             .map(|t| 1.04 * (1.3 * t).cos() - 1.45 * (2.9 * t).sin())

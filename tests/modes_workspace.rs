@@ -2,71 +2,11 @@
 //! six-solution example, non-singular assembly-mode changes, and the workspace tools on other
 //! designs than the reference.
 
-use rpr3_core::{
-    ModeChangeSettings, ModeMethod, NewtonSettings, Pose, Robot, RobotDescription, Stroke, Vec2,
-    Vec3,
-};
+use rpr3_core::{ModeChangeSettings, ModeMethod, NewtonSettings, Pose, Robot, Vec2, Vec3};
 use std::f64::consts::{FRAC_PI_3, PI, TAU};
 
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
-    if w > PI { w - TAU } else { w }
-}
-
-fn distance(r: &Robot, a: &Pose, b: &Pose) -> f64 {
-    let d = a - b;
-    d[0].hypot(d[1]) + r.platform_radius() * wrap(d[2]).abs()
-}
-
-/// A small deterministic generator (no dependency).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
-fn design(base: [(f64, f64); 3], platform: [(f64, f64); 3]) -> Robot {
-    let mut d = RobotDescription::reference();
-    d.base = base.map(|(x, y)| Vec2::new(x, y));
-    d.platform = platform.map(|(x, y)| Vec2::new(x, y));
-    Robot::new(d).unwrap()
-}
-
-/// The triangle with sides `|B1B2| = d1`, `|B2B3| = d2`, `|B3B1| = d3`, `B1` at the origin,
-/// `B2` on the x axis, `B3` above it.
-fn triangle(d1: f64, d2: f64, d3: f64) -> [(f64, f64); 3] {
-    let x = (d1 * d1 + d3 * d3 - d2 * d2) / (2.0 * d1);
-    [(0.0, 0.0), (d1, 0.0), (x, (d3 * d3 - x * x).sqrt())]
-}
-
-/// The 3-RPR of Innocenti & Parenti-Castelli (J. Mech. Design 120(1), 1998), studied again by
-/// Zein, Wenger & Chablat (Robotica 25(6), 2007; Mech. Mach. Theory 43(4), 2008): base
-/// A1 = (0, 0), A2 = (15.91, 0), A3 = (0, 10); platform sides d1 = 17.04 (B1B2), d2 = 16.54
-/// (B2B3), d3 = 20.84 (B3B1). The numbers are written from memory of those papers: they could
-/// not be checked against the papers' text here, and the side-to-vertex assignment is ours.
-/// Strokes 2…35 cover the region those papers draw.
-fn ipc_design() -> Robot {
-    let mut d = RobotDescription::reference();
-    d.base = [
-        Vec2::new(0.0, 0.0),
-        Vec2::new(15.91, 0.0),
-        Vec2::new(0.0, 10.0),
-    ];
-    d.platform = triangle(17.04, 16.54, 20.84).map(|(x, y)| Vec2::new(x, y));
-    d.strokes = [Stroke {
-        min: 2.0,
-        max: 35.0,
-    }; 3];
-    Robot::new(d).unwrap()
-}
+mod common;
+use common::{Lcg, design, ipc_design, pose_distance, wrap};
 
 /// Distinct solutions of Newton from a dense grid of starts over the base's bounding box
 /// (enlarged by the platform) and every orientation.
@@ -100,7 +40,7 @@ fn multistart(r: &Robot, q: &Vec3) -> Vec<Pose> {
                     p[2] = wrap(p[2]);
                     if !out
                         .iter()
-                        .any(|o| distance(r, o, &p) < 1e-7 * r.length_scale())
+                        .any(|o| pose_distance(r, o, &p) < 1e-7 * r.length_scale())
                     {
                         out.push(p);
                     }
@@ -124,7 +64,7 @@ fn check_modes(r: &Robot, q: &Vec3, modes: &[rpr3_core::DirectSolution]) {
             assert!(modes[k - 1].pose[2] <= m.pose[2]);
         }
         for o in &modes[..k] {
-            assert!(distance(r, &o.pose, &m.pose) >= 1e-8 * r.length_scale());
+            assert!(pose_distance(r, &o.pose, &m.pose) >= 1e-8 * r.length_scale());
         }
     }
 }
@@ -158,14 +98,14 @@ fn polynomial_route_matches_multistart_newton_and_scan() {
         assert!(
             modes
                 .iter()
-                .any(|m| distance(&r, &m.pose, &x) < 1e-8 * r.length_scale()),
+                .any(|m| pose_distance(&r, &m.pose, &x) < 1e-8 * r.length_scale()),
             "case {case}: generating pose missing"
         );
         let newton = multistart(&r, &q);
         for s in &newton {
             let best = modes
                 .iter()
-                .map(|m| distance(&r, &m.pose, s))
+                .map(|m| pose_distance(&r, &m.pose, s))
                 .fold(f64::INFINITY, f64::min);
             let regular = r.singularity_measure(&r.jacobian(s).unwrap()) > 1e-6;
             let tol = if regular { 1e-8 } else { 1e-4 } * r.length_scale();
@@ -179,7 +119,7 @@ fn polynomial_route_matches_multistart_newton_and_scan() {
             assert!(
                 modes
                     .iter()
-                    .any(|m| distance(&r, &m.pose, &s.pose) < 1e-7 * r.length_scale()),
+                    .any(|m| pose_distance(&r, &m.pose, &s.pose) < 1e-7 * r.length_scale()),
                 "case {case}: scan mode {:?} missing",
                 s.pose
             );
@@ -220,7 +160,7 @@ fn polynomial_route_finds_the_scans_known_misses() {
         assert!(
             modes
                 .iter()
-                .any(|m| distance(r, &m.pose, &x) < 1e-8 * r.length_scale()),
+                .any(|m| pose_distance(r, &m.pose, &x) < 1e-8 * r.length_scale()),
             "{x} missing: {modes:?}"
         );
         assert!(modes.len() >= at_least.max(1));
@@ -228,28 +168,13 @@ fn polynomial_route_finds_the_scans_known_misses() {
             assert!(
                 modes
                     .iter()
-                    .any(|m| distance(r, &m.pose, &s) < 1e-6 * r.length_scale()),
+                    .any(|m| pose_distance(r, &m.pose, &s) < 1e-6 * r.length_scale()),
                 "{s} missing"
             );
         }
     }
-    // The consequence fixed: a reachable q with too few Newton iterations is NotConverged
-    // with 2 modes, not NoSolution.
-    let q = close_pair.leg_lengths(&Pose::new(54.0, 19.0, 0.5));
-    let few = NewtonSettings {
-        max_iterations: 3,
-        ..NewtonSettings::default()
-    };
-    let e = close_pair
-        .forward_kinematics(&q, &Pose::new(50.0, 30.0, 2.0), &few)
-        .unwrap_err();
-    assert!(
-        matches!(
-            e,
-            rpr3_core::KinematicsError::NotConverged { solutions: 2, .. }
-        ),
-        "{e:?}"
-    );
+    // The consequence fixed (a reachable q with too few Newton iterations is NotConverged with
+    // 2 modes, not NoSolution): tests/properties.rs, `regression_no_solution_for_reachable_lengths`.
 }
 
 /// Six real assembly modes. Design: [`ipc_design`]; leg lengths ρ = (14.98, 15.38, 12), also
@@ -271,7 +196,7 @@ fn six_real_assembly_modes() {
         assert!(
             modes
                 .iter()
-                .any(|m| distance(&r, &m.pose, s) < 1e-8 * r.length_scale())
+                .any(|m| pose_distance(&r, &m.pose, s) < 1e-8 * r.length_scale())
         );
     }
     assert_eq!(r.assembly_modes_scan(&q).unwrap().len(), 6);
@@ -367,7 +292,7 @@ fn verify_path(r: &Robot, p: &rpr3_core::ModeChangePath, target: &Pose) {
         "not a closed path"
     );
     assert!(
-        distance(r, &x, target) < 1e-6 * r.length_scale(),
+        pose_distance(r, &x, target) < 1e-6 * r.length_scale(),
         "ended at {x}, not {target}"
     );
     assert!(p.det.iter().all(|d| (*d > 0.0) == sign) && p.min_measure > 0.0);
