@@ -4,22 +4,16 @@
 // Polynomials (ascending coefficients, fixed size)
 // ---------------------------------------------------------------------------------------
 
+/// The product `a·b`: `C = A + B − 1` coefficients (checked at compile time).
 #[inline]
-pub(crate) fn mul33(a: &[f64; 3], b: &[f64; 3]) -> [f64; 5] {
-    let mut c = [0.0; 5];
-    for i in 0..3 {
-        for j in 0..3 {
-            c[i + j] += a[i] * b[j];
-        }
-    }
-    c
-}
-
-#[inline]
-pub(crate) fn mul55(a: &[f64; 5], b: &[f64; 5]) -> [f64; 9] {
-    let mut c = [0.0; 9];
-    for i in 0..5 {
-        for j in 0..5 {
+pub(crate) fn mul<const A: usize, const B: usize, const C: usize>(
+    a: &[f64; A],
+    b: &[f64; B],
+) -> [f64; C] {
+    const { assert!(C + 1 == A + B, "a product has A + B − 1 coefficients") };
+    let mut c = [0.0; C];
+    for i in 0..A {
+        for j in 0..B {
             c[i + j] += a[i] * b[j];
         }
     }

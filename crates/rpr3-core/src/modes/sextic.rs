@@ -98,10 +98,10 @@ impl Elimination {
             let (de, dxe) = (d.dot(&e), cross(&d, &e));
             h[k] = [kap + 2.0 * de, 4.0 * dxe, kap - 2.0 * de];
         }
-        let dd = sub5(&mul33(&ax[0], &ay[1]), &mul33(&ax[1], &ay[0]));
-        let nx = sub5(&mul33(&h[0], &ay[1]), &mul33(&h[1], &ay[0]));
-        let ny = sub5(&mul33(&ax[0], &h[1]), &mul33(&ax[1], &h[0]));
-        let (fx, fy, fd) = (mul55(&nx, &nx), mul55(&ny, &ny), mul55(&dd, &dd));
+        let dd = sub5(&mul(&ax[0], &ay[1]), &mul(&ax[1], &ay[0]));
+        let nx = sub5(&mul(&h[0], &ay[1]), &mul(&h[1], &ay[0]));
+        let ny = sub5(&mul(&ax[0], &h[1]), &mul(&ax[1], &h[0]));
+        let [fx, fy, fd]: [[f64; 9]; 3] = [mul(&nx, &nx), mul(&ny, &ny), mul(&dd, &dd)];
         let f: [f64; 9] = std::array::from_fn(|k| fx[k] + fy[k] - self.r0sq * fd[k]);
         let terms = (0..9).fold(0.0f64, |m, k| {
             m.max(fx[k].abs() + fy[k].abs() + self.r0sq * fd[k].abs())
