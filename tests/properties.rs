@@ -14,8 +14,12 @@ use proptest::prelude::*;
 use proptest::test_runner::Config as ProptestConfig;
 use rpr3_core::{
     Conic, LocusGrid, NewtonSettings, Pose, Robot, RobotDescription, SingularityCurve, Vec2, Vec3,
+    singular_values3,
 };
 use std::f64::consts::{FRAC_PI_3, PI, TAU};
+
+mod common;
+use common::{pose_distance, wrap};
 
 // ---------------------------------------------------------------------------------------
 // Configuration
@@ -44,11 +48,6 @@ fn cases(n: u32) -> ProptestConfig {
 fn rot(phi: f64, p: &Vec2) -> Vec2 {
     let (s, c) = phi.sin_cos();
     Vector2::new(c * p.x - s * p.y, s * p.x + c * p.y)
-}
-
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
-    if w > PI { w - TAU } else { w }
 }
 
 /// Leg vectors `G_i = p + R(φ)P_i − B_i` and arms `r_i = R(φ)P_i`.
@@ -82,13 +81,9 @@ fn my_jacobian(robot: &Robot, x: &Pose) -> Matrix3<f64> {
     j
 }
 
-/// Singular values of `J_A·diag(1, 1, 1/ℓ)` by nalgebra's SVD, descending.
-fn unitless_singular_values(robot: &Robot, j: &Matrix3<f64>) -> Vec3 {
-    let mut jj = *j;
-    for i in 0..3 {
-        jj[(i, 2)] /= robot.platform_radius();
-    }
-    let mut sv: Vec<f64> = jj
+/// Singular values of `m` by nalgebra's SVD, descending.
+fn svd_singular_values(m: &Matrix3<f64>) -> Vec3 {
+    let mut sv: Vec<f64> = m
         .svd(false, false)
         .singular_values
         .iter()
@@ -98,9 +93,13 @@ fn unitless_singular_values(robot: &Robot, j: &Matrix3<f64>) -> Vec3 {
     Vector3::new(sv[0], sv[1], sv[2])
 }
 
-/// Distance between two poses, in length units (`φ` difference wrapped, weighted by `ℓ`).
-fn pose_distance(robot: &Robot, a: &Pose, b: &Pose) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1]) + wrap(a[2] - b[2]).abs() * robot.platform_radius()
+/// Singular values of `J_A·diag(1, 1, 1/ℓ)` by nalgebra's SVD, descending.
+fn unitless_singular_values(robot: &Robot, j: &Matrix3<f64>) -> Vec3 {
+    let mut jj = *j;
+    for i in 0..3 {
+        jj[(i, 2)] /= robot.platform_radius();
+    }
+    svd_singular_values(&jj)
 }
 
 fn centroid(p: &[Vec2; 3]) -> Vec2 {
@@ -1054,6 +1053,27 @@ fn check_modes(
         "not sorted by φ"
     );
     Ok(())
+}
+
+/// The closed-form singular values (no iteration) and nalgebra's SVD agree, the smallest to
+/// relative accuracy.
+#[test]
+fn singular_values3_match_svd() {
+    let ms = [
+        Matrix3::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0),
+        Matrix3::new(1.0, 0.0, 0.0, 0.0, 1e-9, 0.0, 0.0, 0.0, 3.0),
+        Matrix3::new(0.3, -0.2, 0.9, 0.5, 0.5, 0.5, -1.0, 0.1, 0.2),
+    ];
+    for m in ms {
+        let sv = svd_singular_values(&m);
+        let ours = singular_values3(&m);
+        for k in 0..3 {
+            assert!(
+                (ours[k] - sv[k]).abs() <= 1e-12 * sv[0] + 1e-9 * sv[k],
+                "{ours} vs {sv}"
+            );
+        }
+    }
 }
 
 /// The conic's coefficients and the exact circle agree for the reference design: the centre

@@ -9,17 +9,15 @@ use rpr3_core::{
 };
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, FRAC_PI_6, PI, TAU};
 
+mod common;
+use common::wrap;
+
 /// Base side `L` and platform side `l` of the reference design (docs/model.md §1).
 const BIG_L: f64 = 100.0;
 const SMALL_L: f64 = 10.0;
 
 fn s3() -> f64 {
     3f64.sqrt()
-}
-
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
-    if w > PI { w - TAU } else { w }
 }
 
 /// docs/model.md §1's anchors, written out.
@@ -429,13 +427,18 @@ fn singular_orientations_everywhere() {
             assert!(d.abs() < 1e-12, "{p}: {d}");
             assert!(r.singularity_det(&p).unwrap().abs() < 1e-12);
         }
+        // The numerical locus finder says so too, without listing points.
+        let l = r
+            .singularity_locus(phi, &LocusGrid::around(&r, 20))
+            .unwrap();
+        assert!(l.everywhere && l.points.is_empty());
     }
 }
 
 #[test]
 fn spec_locus_formula_against_singularity_curve() {
     let r = Robot::reference();
-    for phi in [0.0, -FRAC_PI_6] {
+    for phi in [0.0, -FRAC_PI_6, 0.4, 1.3] {
         // Completing the square in docs/model.md §5's formula:
         // 36(y − L√3/6)² + 36(x − L/2)² = 12(L² + √3·l·L·sinφ + l² − l·L·cosφ),
         // a circle about the base centroid (L/2, L√3/6).
@@ -481,6 +484,8 @@ fn spec_locus_formula_against_singularity_curve() {
                         }
                         let d = jacobian(&p).determinant();
                         assert!(d.abs() < 1e-9 * slope, "det J_A = {d:e} at {p}");
+                        let det = r.singularity_det(&p).unwrap();
+                        assert!(det.abs() < 1e-9 * slope, "singularity_det = {det:e} at {p}");
                         n += 1;
                     }
                 }
