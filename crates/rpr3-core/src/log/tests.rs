@@ -162,6 +162,27 @@ fn check_structure(bytes: &[u8]) -> HashMap<String, usize> {
     per_topic
 }
 
+/// A logger at `path` in chunks of `chunk_size` bytes that has written the first `steps` steps
+/// of `run` and flushed them, still open.
+fn flushed_after<R: RunRecord + ?Sized>(
+    path: &std::path::Path,
+    robot: &Robot,
+    run: &R,
+    chunk_size: u64,
+    steps: usize,
+) -> Logger {
+    let settings = LogSettings {
+        chunk_size,
+        ..Default::default()
+    };
+    let mut log = Logger::create(path, robot, &settings).unwrap();
+    for k in 0..steps {
+        log.log_step(&run.step(k)).unwrap();
+    }
+    log.flush().unwrap();
+    log
+}
+
 fn same(a: &[Vec3], b: &[Vec3]) -> bool {
     a.len() == b.len()
         && a.iter()
@@ -396,19 +417,7 @@ fn a_log_cut_short_gives_back_its_finished_chunks() {
     )
     .unwrap();
     let path = temp("crash");
-    let mut log = Logger::create(
-        &path,
-        &robot,
-        &LogSettings {
-            chunk_size: 32 << 10,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    for k in 0..2000 {
-        log.log_step(&tr.step(k)).unwrap();
-    }
-    log.flush().unwrap();
+    let mut log = flushed_after(&path, &robot, &tr, 32 << 10, 2000);
     for k in 2000..2500 {
         log.log_step(&tr.step(k)).unwrap();
     }
@@ -807,19 +816,7 @@ fn a_repaired_log_is_complete_indexed_and_holds_every_finished_chunk() {
     let tr = tracking_run(1.0);
     let robot = Robot::reference();
     let path = temp("repair");
-    let mut log = Logger::create(
-        &path,
-        &robot,
-        &LogSettings {
-            chunk_size: 16 << 10,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    for k in 0..700 {
-        log.log_step(&tr.step(k)).unwrap();
-    }
-    log.flush().unwrap();
+    let log = flushed_after(&path, &robot, &tr, 16 << 10, 700);
     std::mem::forget(log); // killed: no summary, no footer
     let cut = read_log(&path).unwrap();
     assert!(!cut.complete && cut.len() > 100);
