@@ -35,6 +35,7 @@ import numpy as np
 import rpr3
 from rpr3 import _cli_log
 from rpr3._cli import common_options, load_robot, robot_label
+from rpr3._runfile import fmt_figure
 
 # Modules that add subcommands: each defines ``add_commands(subparsers, common)``.
 COMMAND_MODULES: list[str] = ["rpr3._cli_design"]
@@ -311,11 +312,7 @@ def _write_outputs(
 
 
 def _fmt(v: object) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, float):
-        return f"{v:.3g}"
-    return str(v)
+    return fmt_figure(v, 3)
 
 
 # The reference of each scenario: (Reference.report name, duration [s]).

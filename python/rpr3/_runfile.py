@@ -9,11 +9,13 @@ from . import _rpr3
 from ._rpr3 import Robot, RunFile, ScenarioResult
 
 
-def _fmt(v: object) -> str:
+def fmt_figure(v: object, digits: int = 4) -> str:
+    """A summary figure as the summaries print it: ``—`` for none, a float to ``digits``
+    significant digits, anything else as ``str``."""
     if v is None:
         return "—"
     if isinstance(v, float):
-        return f"{v:.4g}"
+        return f"{v:.{digits}g}"
     return str(v)
 
 
@@ -34,8 +36,8 @@ def summary_markdown(run: RunFile, result: ScenarioResult) -> str:
         "",
         "| final error | peak error | settling [s] | min abs det J_A | peak force | limits active |",
         "|---|---|---|---|---|---|",
-        f"| {_fmt(s['final_error'])} | {_fmt(s['peak_error'])} | {_fmt(s['settling_time'])} | "
-        f"{_fmt(s['min_abs_det'])} | {_fmt(s['peak_force'])} | "
+        f"| {fmt_figure(s['final_error'])} | {fmt_figure(s['peak_error'])} | {fmt_figure(s['settling_time'])} | "
+        f"{fmt_figure(s['min_abs_det'])} | {fmt_figure(s['peak_force'])} | "
         f"{100 * s['limits_active_fraction']:.1f} % |",
     ]
     return "\n".join(lines) + "\n"
