@@ -132,6 +132,18 @@ class _Cluster:
             self.cluster.close()
 
 
+def _timed_on_cluster(args: argparse.Namespace, run: Callable[[Any], Any]) -> tuple[Any, float]:
+    """``run(client)`` on the Dask client ``--scheduler`` or ``--workers`` name (closed after):
+    its result and its wall time (s)."""
+    cluster = _Cluster(args.scheduler, args.workers)
+    try:
+        t0 = time.perf_counter()
+        result = run(cluster.client)
+        return result, time.perf_counter() - t0
+    finally:
+        cluster.close()
+
+
 def _summary(
     path: pathlib.Path, title: str, spec_path: str, df: Any, seconds: float, extra: str = ""
 ) -> None:
@@ -207,6 +219,18 @@ def _sweep_pictures(out: pathlib.Path, df: Any, names: list[str]) -> list[str]:
     return wrote
 
 
+def _study(
+    spec: dict, out: str
+) -> tuple[Callable[[dict], Any], pathlib.Path, dict[str, tuple[float, float]]]:
+    """What a study's spec sets up: its family's constructor, the output folder (created) and
+    the parameters' bounds."""
+    make = family(spec.get("family", "reference"))
+    folder = pathlib.Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    bounds = {k: tuple(v) for k, v in spec["parameters"].items()}
+    return make, folder, bounds
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     """``rpr3 design sweep SPEC.toml``: the sweep of the spec → ``sweep.parquet``, pictures and
     ``summary.md`` in ``--out``, on ``--workers`` local processes or a ``--scheduler``; returns
@@ -216,29 +240,23 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from . import design
 
     spec = _load_toml(args.spec)
-    make = family(spec.get("family", "reference"))
-    out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    bounds = {k: tuple(v) for k, v in spec["parameters"].items()}
-    cluster = _Cluster(args.scheduler, args.workers)
-    try:
-        t0 = time.perf_counter()
-        df = design.sweep(
+    make, out, bounds = _study(spec, args.out)
+    df, seconds = _timed_on_cluster(
+        args,
+        lambda client: design.sweep(
             make,
             bounds,
             int(spec.get("n", 1024)),
             method=spec.get("method", "sobol"),
             seed=int(spec.get("seed", 0)),
-            client=cluster.client,
+            client=client,
             out=out / "sweep.parquet",
             resume=not args.no_resume,
             chunk_size=spec.get("chunk_size"),
             progress=not args.quiet,
             **_settings(spec),
-        )
-        seconds = time.perf_counter() - t0
-    finally:
-        cluster.close()
+        ),
+    )
     pictures = _sweep_pictures(out, df, list(bounds))
     where = (
         f"scheduler {args.scheduler}"
@@ -267,15 +285,11 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     opt = dict(spec.get("optimize", {}))
     if "objectives" not in opt:
         raise ValueError(f'{args.spec}: [optimize] needs objectives = {{ metric = "max" }}')
-    make = family(spec.get("family", "reference"))
-    out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    bounds = {k: tuple(v) for k, v in spec["parameters"].items()}
+    make, out, bounds = _study(spec, args.out)
     constraints = {k: (_open(v[0]), _open(v[1])) for k, v in opt.get("constraints", {}).items()}
-    cluster = _Cluster(args.scheduler, args.workers)
-    try:
-        t0 = time.perf_counter()
-        res = design.optimize(
+    res, seconds = _timed_on_cluster(
+        args,
+        lambda client: design.optimize(
             make,
             bounds,
             dict(opt["objectives"]),
@@ -283,14 +297,12 @@ def cmd_optimize(args: argparse.Namespace) -> int:
             pop_size=int(opt.get("pop_size", 40)),
             n_gen=int(opt.get("n_gen", 20)),
             seed=int(spec.get("seed", 0)),
-            client=cluster.client,
+            client=client,
             chunk_size=spec.get("chunk_size"),
             progress=not args.quiet,
             **_settings(spec),
-        )
-        seconds = time.perf_counter() - t0
-    finally:
-        cluster.close()
+        ),
+    )
     meta = {
         "kind": "optimize",
         "parameters": {k: list(v) for k, v in bounds.items()},
