@@ -7,11 +7,10 @@ from __future__ import annotations
 import json
 import math
 import pathlib
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_runner import rpr3_cli
 from conftest import require
 
 pd = require("pandas")
@@ -233,16 +232,20 @@ def test_parquet_keeps_parameters_definitions_version_and_resumes(tmp_path):
 
 def test_optimize_returns_a_feasible_pareto_set_and_pictures(tmp_path):
     require("pymoo")
-    res = design.optimize(
-        design.reference_family,
-        {"base_side": (80.0, 120.0), "stroke_max": (70.0, 110.0)},
-        {"singularity_free_area": "max", "conditioning_mean": "max"},
-        {"workspace_area": (1500.0, None)},
-        pop_size=12,
-        n_gen=4,
-        seed=1,
-        grid_nodes=15,
-    )
+
+    def run():
+        return design.optimize(
+            design.reference_family,
+            {"base_side": (80.0, 120.0), "stroke_max": (70.0, 110.0)},
+            {"singularity_free_area": "max", "conditioning_mean": "max"},
+            {"workspace_area": (1500.0, None)},
+            pop_size=12,
+            n_gen=4,
+            seed=1,
+            grid_nodes=15,
+        )
+
+    res = run()
     p, h = res.pareto, res.history
     assert len(h) == 12 * 4 and set(h["generation"]) == {0, 1, 2, 3}
     assert len(p) >= 1 and (p["workspace_area"] >= 1500.0).all()
@@ -259,16 +262,7 @@ def test_optimize_returns_a_feasible_pareto_set_and_pictures(tmp_path):
         )
         assert not dominated.any()
     # Deterministic for its seed.
-    again = design.optimize(
-        design.reference_family,
-        {"base_side": (80.0, 120.0), "stroke_max": (70.0, 110.0)},
-        {"singularity_free_area": "max", "conditioning_mean": "max"},
-        {"workspace_area": (1500.0, None)},
-        pop_size=12,
-        n_gen=4,
-        seed=1,
-        grid_nodes=15,
-    )
+    again = run()
     frames_equal(again.history, h)
     f1 = res.plot_front(str(tmp_path / "front.png"))
     f2 = res.plot_designs(str(tmp_path / "best.png"), k=2)
@@ -317,20 +311,19 @@ def test_robots_pickle_through_their_description():
     assert np.array_equal(back.base, r.base) and back.parameters["platform_mass"] == 4.0
 
 
+# The parameters and metrics of the commands' specs: two parameters, one orientation, a coarse
+# grid.
+SMALL_STUDY = (
+    "[parameters]\nbase_side = [80.0, 120.0]\nstroke_max = [70.0, 110.0]\n"
+    "[metrics]\norientations = [0.0]\ngrid_nodes = 15\n"
+)
+
+
 def test_the_command_writes_a_table_pictures_and_a_summary(tmp_path):
     spec = tmp_path / "spec.toml"
-    spec.write_text(
-        "family = 'reference'\nn = 64\nmethod = 'sobol'\n"
-        "[parameters]\nbase_side = [80.0, 120.0]\nstroke_max = [70.0, 110.0]\n"
-        "[metrics]\norientations = [0.0]\ngrid_nodes = 15\n"
-    )
+    spec.write_text("family = 'reference'\nn = 64\nmethod = 'sobol'\n" + SMALL_STUDY)
     out = tmp_path / "out"
-    p = subprocess.run(
-        [sys.executable, "-m", "rpr3", "design", "sweep", str(spec), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    p = rpr3_cli("design", "sweep", spec, "--out", out, timeout=300)
     assert p.returncode == 0, p.stderr
     assert "64/64" in p.stderr  # the progress bar
     df = design.read_parquet(out / "sweep.parquet")
@@ -348,12 +341,7 @@ def test_the_command_writes_a_table_pictures_and_a_summary(tmp_path):
     # A broken spec: a clear error, exit code 1.
     bad = tmp_path / "bad.toml"
     bad.write_text("n = 4\n[parameters]\nbase_side = [1.0]\n")
-    p = subprocess.run(
-        [sys.executable, "-m", "rpr3", "design", "sweep", str(bad), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    p = rpr3_cli("design", "sweep", bad, "--out", out, timeout=120)
     assert p.returncode == 1 and "base_side" in p.stderr
 
 
@@ -362,19 +350,13 @@ def test_the_optimize_command(tmp_path):
     spec = tmp_path / "opt.toml"
     spec.write_text(
         "family = 'reference'\nseed = 2\n"
-        "[parameters]\nbase_side = [80.0, 120.0]\nstroke_max = [70.0, 110.0]\n"
-        "[metrics]\norientations = [0.0]\ngrid_nodes = 15\n"
-        "[task]\nscenario = 'control-operational-test1'\nduration = 0.5\n"
+        + SMALL_STUDY
+        + "[task]\nscenario = 'control-operational-test1'\nduration = 0.5\n"
         "[optimize]\nobjectives = { singularity_free_area = 'max', task_peak_force = 'min' }\n"
         "constraints = { task_completed = [1, 'none'] }\npop_size = 8\nn_gen = 2\n"
     )
     out = tmp_path / "o"
-    p = subprocess.run(
-        [sys.executable, "-m", "rpr3", "design", "optimize", str(spec), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    p = rpr3_cli("design", "optimize", spec, "--out", out, timeout=300)
     assert p.returncode == 0, p.stderr
     pareto = design.read_parquet(out / "pareto.parquet")
     assert len(pareto) >= 1 and pareto["task_completed"].all()

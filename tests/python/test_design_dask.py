@@ -7,11 +7,10 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
-import sys
 import time
 
 import pytest
+from cli_runner import rpr3_cli
 from conftest import require
 
 require("pandas")
@@ -158,23 +157,7 @@ def test_the_command_on_a_local_cluster(tmp_path):
     )
     out = tmp_path / "out"
     t0 = time.perf_counter()
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "rpr3",
-            "design",
-            "sweep",
-            str(spec),
-            "--out",
-            str(out),
-            "--workers",
-            "2",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    p = rpr3_cli("design", "sweep", spec, "--out", out, "--workers", 2, timeout=600)
     assert p.returncode == 0, p.stderr
     assert "512/512" in p.stderr, p.stderr[-2000:]
     assert time.perf_counter() - t0 < 600

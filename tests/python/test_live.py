@@ -13,12 +13,12 @@ import os
 import pathlib
 import shutil
 import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 import rpr3
+from cli_runner import rpr3_cli
 from mcap.reader import make_reader
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -175,39 +175,14 @@ def test_live_arguments_are_checked(tmp_path):
 
 
 def test_the_command_line_serves_a_run_live_and_repairs_a_log(tmp_path):
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "rpr3",
-            "run",
-            "clik-test1",
-            "--duration",
-            "0.2",
-            "--live",
-            "--port",
-            "0",
-            "--speed",
-            "inf",
-            "--wait",
-            "0",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    args = ("--duration", 0.2, "--live", "--port", 0, "--speed", "inf", "--wait", 0)
+    p = rpr3_cli("run", "clik-test1", *args, timeout=120)
     assert p.returncode == 0, p.stderr
     assert "live view on ws://127.0.0.1:" in p.stdout and "served 201 steps" in p.stdout
     log = tmp_path / "whole.mcap"
     rpr3.run_scenario("clik-test1", duration=0.2).to_mcap(log)
-    p = subprocess.run(
-        [sys.executable, "-m", "rpr3", "log", "info", str(log)], capture_output=True, text=True
-    )
+    p = rpr3_cli("log", "info", log)
     assert p.returncode == 0 and "201 steps" in p.stdout and "complete" in p.stdout, p.stdout
     (tmp_path / "junk.mcap").write_bytes(b"junk")
-    p = subprocess.run(
-        [sys.executable, "-m", "rpr3", "log", "repair", str(tmp_path / "junk.mcap")],
-        capture_output=True,
-        text=True,
-    )
+    p = rpr3_cli("log", "repair", tmp_path / "junk.mcap")
     assert p.returncode == 1 and "not an MCAP file" in p.stderr, p.stderr

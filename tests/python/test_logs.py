@@ -230,27 +230,23 @@ def test_frames_are_connected_through_tf_before_use(validation, logs):
         assert {"base", "leg1", "leg2", "leg3", "platform"} <= entities, name
 
 
+def read_back_equal(log, result, names: str) -> None:
+    """Each signal of ``names`` (space-separated) read back from the log equals the result's,
+    bit for bit."""
+    for name in names.split():
+        assert np.array_equal(log[name], getattr(result, name)), name
+
+
 def test_signals_read_back_equal_the_result(logs):
     path, tr = logs["trajectory"]
     log = rpr3.read_log(path)
     assert log.complete and log.stopped is None and len(log) == len(tr)
-    for name in (
-        "t",
-        "pose",
-        "velocity",
-        "acceleration",
-        "leg_lengths",
-        "leg_rates",
-        "base_angles",
-        "platform_angles",
-        "force",
-        "reactions",
-        "det_jacobian",
-        "kinetic_energy",
-        "potential_energy",
-        "closure_residual",
-    ):
-        assert np.array_equal(log[name], getattr(tr, name)), name
+    read_back_equal(
+        log,
+        tr,
+        "t pose velocity acceleration leg_lengths leg_rates base_angles platform_angles force "
+        "reactions det_jacobian kinetic_energy potential_energy closure_residual",
+    )
     assert ((0 < log["conditioning"]) & (log["conditioning"] <= 1)).all()
     # Independently: the JSON decoded from the PyPI reader.
     legs = [json.loads(m.data) for _, c, m in messages(path) if c.topic == "/rpr/legs"]
@@ -267,16 +263,9 @@ def test_signals_read_back_equal_the_result(logs):
 
     path, run = logs["clik"]
     log = rpr3.read_log(path)
-    for name in (
-        "t",
-        "reference",
-        "pose",
-        "joint_reference",
-        "joint_error",
-        "pose_error",
-        "det_jacobian",
-    ):
-        assert np.array_equal(log[name], getattr(run, name)), name
+    read_back_equal(
+        log, run, "t reference pose joint_reference joint_error pose_error det_jacobian"
+    )
     assert "force" not in log and "kinetic_energy" not in log
     levels = [level for _, level, _ in log.events]
     messages_ = [m for _, _, m in log.events]
@@ -285,17 +274,9 @@ def test_signals_read_back_equal_the_result(logs):
 
     path, res = logs["limited"]
     log = rpr3.read_log(path)
-    for name in (
-        "t",
-        "reference",
-        "pose",
-        "pose_error",
-        "joint_error",
-        "leg_lengths",
-        "det_jacobian",
-        "force",
-    ):
-        assert np.array_equal(log[name], getattr(res, name)), name
+    read_back_equal(
+        log, res, "t reference pose pose_error joint_error leg_lengths det_jacobian force"
+    )
     assert np.array_equal(log["force_active"], res.limits["force_active"])
     assert np.array_equal(log["force_unconstrained"], res.limits["unconstrained"])
     assert any(m.startswith("force limit active") for _, _, m in log.events)
