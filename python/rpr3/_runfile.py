@@ -11,7 +11,7 @@ from ._rpr3 import Robot, RunFile, ScenarioResult
 
 def fmt_figure(v: object, digits: int = 4) -> str:
     """A summary figure as the summaries print it: ``—`` for none, a float to ``digits``
-    significant digits, anything else as ``str``."""
+    significant digits, anything else as ``str``. Raises nothing of its own."""
     if v is None:
         return "—"
     if isinstance(v, float):
