@@ -1,17 +1,16 @@
 """The main job runs, and the README's Python examples run as written."""
 
+import functools
 import pathlib
 import re
-import subprocess
-import sys
+
+import cli_runner
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-def rpr3_cli(*args, check=True):
-    return subprocess.run(
-        [sys.executable, "-m", "rpr3", *args], capture_output=True, text=True, check=check
-    )
+# The command as a user runs it; a failure raises unless a test passes check=False.
+rpr3_cli = functools.partial(cli_runner.rpr3_cli, check=True)
 
 
 def test_kinematics_report_runs():

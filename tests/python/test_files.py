@@ -2,11 +2,11 @@
 naming the key and the line, ``rpr3.run_file`` and ``rpr3 run FILE.toml``, and ``--robot FILE``
 on every subcommand giving the same answers as the Python API on that design."""
 
+import functools
 import math
 import pathlib
-import subprocess
-import sys
 
+import cli_runner
 import numpy as np
 import pytest
 import rpr3
@@ -17,14 +17,8 @@ RUNS = ROOT / "examples" / "runs"
 ASYM = ROBOTS / "asymmetric.toml"
 
 
-def rpr3_cli(*args, check=True, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "rpr3", *map(str, args)],
-        capture_output=True,
-        text=True,
-        check=check,
-        cwd=cwd,
-    )
+# The command as a user runs it; a failure raises unless a test passes check=False.
+rpr3_cli = functools.partial(cli_runner.rpr3_cli, check=True)
 
 
 def same_robot(a: rpr3.Robot, b: rpr3.Robot) -> None:
