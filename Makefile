@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test docs lint test-rust test-rust-minimal test-python bench-build bench develop clean fuzz-long design-sweep-10k bench-design
+.PHONY: demo test docs lint lint-rust lint-python test-rust test-rust-minimal test-python bench-build bench develop clean fuzz-long design-sweep-10k bench-design test-rust-chain test-python-chain render-deps
 
 $(STAMP): requirements-dev.txt
 	$(PYTHON) -m venv $(VENV)
@@ -26,7 +26,28 @@ demo: develop
 
 ## Every test: the core's unit, property, reference and doc tests; the Python tests and the
 ## stubs check; the benchmarks are built (not run); the documentation site built strict.
-test: lint test-rust test-rust-minimal test-python bench-build docs
+## Two chains run side by side, each step of a chain after the other: the Rust one (rustfmt,
+## clippy, cargo test, the benchmarks built, the build without default features: all in
+## target/debug) and the Python one (.venv, the module built by maturin in target/release,
+## ruff, pytest, stubtest, the site). Cargo locks target/debug and target/release separately,
+## so the two chains' builds do not wait for each other; pip's downloads, the compiler's serial
+## stretches, the test runs' tails and pytest's single thread leave a core free for the other.
+test:
+	$(MAKE) -j2 --no-print-directory test-rust-chain test-python-chain
+
+test-rust-chain:
+	$(MAKE) -j1 --no-print-directory lint-rust test-rust bench-build test-rust-minimal
+
+test-python-chain:
+	$(MAKE) -j1 --no-print-directory $(STAMP) render-deps lint-python test-python docs
+
+## The Foxglove render check's and the live-view client's packages (tests/render/setup.sh),
+## fetched early so that their downloads overlap the builds. A failure here is not final:
+## the tests that need them run setup.sh again and fail or skip as they say (CI=true: fail).
+render-deps:
+	@if command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1; then \
+	  bash tests/render/setup.sh || echo "render-deps: tests/render/setup.sh failed; the tests that need it will try again" >&2; \
+	fi
 
 ## The documentation site → site/ (open site/index.html): MkDocs + Material, built strict (a
 ## warning, a broken link or reference fails), the Python API from the stubs and docstrings
@@ -43,11 +64,16 @@ docs: $(STAMP)
 	test -f site/rust/rpr3_core/index.html; test -f site/rust.html
 
 ## Style: rustfmt, clippy (warnings are errors) on both crates and every target, ruff (lint and
-## format) on the Python.
-lint: $(STAMP)
+## format) on the Python. The binding crate is checked against the Python that makes .venv
+## (no .venv needed: the Rust half runs while the Python chain installs it).
+lint: lint-rust lint-python
+
+lint-rust:
 	cargo fmt --all --check
 	cargo clippy -p rpr3-core --all-targets -- -D warnings
-	PYO3_PYTHON=$(abspath $(PY)) cargo clippy -p rpr3-py -- -D warnings
+	PYO3_PYTHON="$$($(PYTHON) -c 'import sys; print(sys.executable)')" cargo clippy -p rpr3-py -- -D warnings
+
+lint-python: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 
@@ -70,8 +96,12 @@ test-python: develop
 	$(PY) -m pytest -q
 	$(PY) -m mypy.stubtest rpr3
 
+## The benchmarks compiled and linked (not run) in the test profile, next to the tests: the
+## same sources and features as `cargo bench` (clippy has already checked them), with the
+## dependencies cargo test has just built instead of a second, release build of them all.
+## `make bench` builds them in the bench profile.
 bench-build:
-	cargo bench -p rpr3-core --no-run
+	cargo test -p rpr3-core --benches --no-run
 
 ## Full benchmark runs (minutes): criterion for the core, the Python batch benchmark.
 bench: develop
