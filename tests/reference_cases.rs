@@ -21,7 +21,7 @@ fn s3() -> f64 {
 }
 
 /// docs/model.md §1's anchors, written out.
-fn spec_base() -> [Vec2; 3] {
+fn model_base() -> [Vec2; 3] {
     [
         Vector2::new(0.0, 0.0),
         Vector2::new(BIG_L, 0.0),
@@ -29,7 +29,7 @@ fn spec_base() -> [Vec2; 3] {
     ]
 }
 
-fn spec_platform() -> [Vec2; 3] {
+fn model_platform() -> [Vec2; 3] {
     [
         Vector2::new(0.0, -SMALL_L / s3()),
         Vector2::new(SMALL_L / 2.0, SMALL_L / (2.0 * s3())),
@@ -44,7 +44,7 @@ fn rot(phi: f64, p: &Vec2) -> Vec2 {
 
 /// Leg vectors `G_i` and arms `r_i` from docs/model.md §2, on the docs/model.md's anchors.
 fn legs(x: &Pose) -> ([Vec2; 3], [Vec2; 3]) {
-    let (b, p) = (spec_base(), spec_platform());
+    let (b, p) = (model_base(), model_platform());
     let c = Vector2::new(x[0], x[1]);
     let r = [0, 1, 2].map(|i| rot(x[2], &p[i]));
     ([0, 1, 2].map(|i| c + r[i] - b[i]), r)
@@ -91,15 +91,15 @@ fn close(a: &Pose, b: &Pose, tol: f64) -> bool {
 }
 
 /// docs/model.md §5's closed form of the locus at orientation `phi`: the radicand and `y1 ≤ y2`.
-fn spec_radicand(phi: f64, x: f64) -> f64 {
+fn model_locus_radicand(phi: f64, x: f64) -> f64 {
     let (bl, l) = (BIG_L, SMALL_L);
     3.0 * bl * bl + 12.0 * phi.sin() * l * s3() * bl + 36.0 * x * bl + 12.0 * l * l
         - 12.0 * phi.cos() * l * bl
         - 36.0 * x * x
 }
 
-fn spec_locus(phi: f64, x: f64) -> Option<(f64, f64)> {
-    let d = spec_radicand(phi, x);
+fn model_locus(phi: f64, x: f64) -> Option<(f64, f64)> {
+    let d = model_locus_radicand(phi, x);
     let y0 = BIG_L * s3() / 6.0;
     (d >= 0.0).then(|| (y0 - d.sqrt() / 6.0, y0 + d.sqrt() / 6.0))
 }
@@ -109,22 +109,22 @@ fn spec_locus(phi: f64, x: f64) -> Option<(f64, f64)> {
 // ---------------------------------------------------------------------------------------
 
 #[test]
-fn reference_design_is_the_spec_design() {
+fn reference_design_is_the_model_design() {
     let r = Robot::reference();
     for i in 0..3 {
-        assert!((r.base()[i] - spec_base()[i]).norm() < 1e-12, "B{}", i + 1);
+        assert!((r.base()[i] - model_base()[i]).norm() < 1e-12, "B{}", i + 1);
         assert!(
-            (r.platform()[i] - spec_platform()[i]).norm() < 1e-12,
+            (r.platform()[i] - model_platform()[i]).norm() < 1e-12,
             "P{}",
             i + 1
         );
     }
     // The platform frame's origin is the platform centroid.
-    let p = spec_platform();
+    let p = model_platform();
     assert!(((p[0] + p[1] + p[2]) / 3.0).norm() < 1e-14);
     // Sides L and l.
     for (i, j) in [(0, 1), (1, 2), (2, 0)] {
-        assert!(((spec_base()[i] - spec_base()[j]).norm() - BIG_L).abs() < 1e-12);
+        assert!(((model_base()[i] - model_base()[j]).norm() - BIG_L).abs() < 1e-12);
         assert!(((p[i] - p[j]).norm() - SMALL_L).abs() < 1e-12);
     }
     assert_eq!(r.length_scale(), BIG_L);
@@ -191,7 +191,7 @@ fn grubler_mobility_is_three() {
 // ---------------------------------------------------------------------------------------
 
 /// The poses of docs/model.md §6 (CLIK tests) and §8 (control tests), sampled in time.
-fn spec_test_poses() -> Vec<(&'static str, f64, Pose)> {
+fn model_test_poses() -> Vec<(&'static str, f64, Pose)> {
     let x0 = home();
     let mut v = vec![(
         "CLIK/control test 1",
@@ -228,10 +228,10 @@ fn spec_test_poses() -> Vec<(&'static str, f64, Pose)> {
 }
 
 #[test]
-fn spec_test_poses_stay_inside_the_strokes() {
+fn model_test_poses_stay_inside_the_strokes() {
     // docs/model.md §7: every reference case of §6 and §8 but CLIK test 3 at (x0+20, y0+20) stays
     // inside 30 … 90.
-    for (name, t, x) in spec_test_poses() {
+    for (name, t, x) in model_test_poses() {
         let q = lengths(&x);
         assert!(
             q.iter().all(|&l| (30.0..=90.0).contains(&l)),
@@ -282,7 +282,7 @@ fn inverse_then_direct_from_home_on_the_test_poses() {
     let s = NewtonSettings::default();
     let det_home = jacobian(&home()).determinant();
     let mut mirrored = 0;
-    for (name, t, x) in spec_test_poses() {
+    for (name, t, x) in model_test_poses() {
         let q = lengths(&x);
         let d = wrap(x[2] + FRAC_PI_3).abs();
         if d < 0.05 {
@@ -436,7 +436,7 @@ fn singular_orientations_everywhere() {
 }
 
 #[test]
-fn spec_locus_formula_against_singularity_curve() {
+fn model_locus_formula_against_singularity_curve() {
     let r = Robot::reference();
     for phi in [0.0, -FRAC_PI_6, 0.4, 1.3] {
         // Completing the square in docs/model.md §5's formula:
@@ -463,12 +463,12 @@ fn spec_locus_formula_against_singularity_curve() {
         for k in 0..=200 {
             let x = -20.0 + 140.0 * k as f64 / 200.0;
             let ys = conic.solve_y(x);
-            match spec_locus(phi, x) {
+            match model_locus(phi, x) {
                 Some((y1, y2)) => {
                     assert_eq!(ys.len(), 2, "φ = {phi}, x = {x}");
                     // Near the vertical tangents y is ill-conditioned in x: compare there
                     // with a tolerance that follows |dy/dx|.
-                    let slope = 1.0 + BIG_L / spec_radicand(phi, x).sqrt().max(1e-3);
+                    let slope = 1.0 + BIG_L / model_locus_radicand(phi, x).sqrt().max(1e-3);
                     assert!(
                         (ys[0] - y1).abs() < 1e-9 * BIG_L * slope,
                         "{x}: {ys:?} vs {y1}"
@@ -497,7 +497,7 @@ fn spec_locus_formula_against_singularity_curve() {
 }
 
 #[test]
-fn spec_locus_formula_against_the_grid_finder() {
+fn model_locus_formula_against_the_grid_finder() {
     let r = Robot::reference();
     for phi in [0.0, -FRAC_PI_6] {
         let grid = LocusGrid {
@@ -512,7 +512,7 @@ fn spec_locus_formula_against_the_grid_finder() {
         // 36(y − L√3/6)² = radicand(x).
         for p in &locus.points {
             let lhs = 36.0 * (p.y - BIG_L * s3() / 6.0).powi(2);
-            let rhs = spec_radicand(phi, p.x);
+            let rhs = model_locus_radicand(phi, p.x);
             assert!(
                 (lhs - rhs).abs() < 1e-9 * 36.0 * BIG_L * BIG_L,
                 "{p}: {lhs} vs {rhs}"
@@ -523,7 +523,7 @@ fn spec_locus_formula_against_the_grid_finder() {
         let h = 140.0 / 140.0;
         for k in 0..=100 {
             let x = -5.0 + 110.0 * k as f64 / 100.0;
-            let Some((y1, y2)) = spec_locus(phi, x) else {
+            let Some((y1, y2)) = model_locus(phi, x) else {
                 continue;
             };
             for y in [y1, y2] {
@@ -579,7 +579,7 @@ fn null_space_facts_of_the_report() {
         assert!(sv.min() > 1e-9 * sv.max(), "block {c0}: {sv}");
     }
     // N(H·J_nas) ≠ {0} iff some q_i = 0: put platform anchor i on base anchor i.
-    let (b, p) = (spec_base(), spec_platform());
+    let (b, p) = (model_base(), model_platform());
     for i in 0..3 {
         for phi in [0.0, 0.7, -2.0] {
             let c = b[i] - rot(phi, &p[i]);
@@ -602,7 +602,7 @@ fn null_space_facts_of_the_report() {
 #[test]
 fn closed_chain_jacobian_is_the_inverse_on_the_test_poses() {
     let r = Robot::reference();
-    for (name, t, x) in spec_test_poses() {
+    for (name, t, x) in model_test_poses() {
         let d = wrap(x[2] + FRAC_PI_3).abs();
         if d < 0.05 {
             continue;

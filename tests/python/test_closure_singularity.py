@@ -66,7 +66,7 @@ def test_singular_orientations(robot):
             robot.closed_chain_jacobian(x[0])
 
 
-def spec_locus(phi, x, L=100.0, l=10.0):
+def model_locus(phi, x, L=100.0, l=10.0):
     """docs/model.md §5's closed form for the reference design: (y1, y2) or None."""
     s3 = math.sqrt(3)
     d = (
@@ -87,7 +87,7 @@ def test_report_figures_loci(robot, phi):
     c = robot.singularity_curve(phi)
     assert c["kind"] == "circle"
     for x in np.linspace(0, 100, 21):
-        ys = spec_locus(phi, x)
+        ys = model_locus(phi, x)
         if ys is None:
             continue
         for y in ys:
@@ -98,7 +98,7 @@ def test_report_figures_loci(robot, phi):
     pts, seg = robot.singularity_locus(phi, resolution=150)
     assert len(pts) > 100 and seg.dtype == np.int64 and seg.max() < len(pts)
     for px, py in pts:
-        ys = spec_locus(phi, px)
+        ys = model_locus(phi, px)
         assert ys is not None and min(abs(py - ys[0]), abs(py - ys[1])) < 1e-8
 
 

@@ -68,7 +68,7 @@ def test_converted_states_close_the_loops(design, states):
         assert np.abs(vel_res).max() <= 1e-12 * (1 + np.abs(vel).max() * robot.length_scale)
 
 
-def test_tree_kinetic_energy_is_the_spec_formula(design, states):
+def test_tree_kinetic_energy_is_the_model_formula(design, states):
     robot, model = design
     planar = peers.PinocchioRPR(robot, "planar")
     for pose, vel, _ in zip(*states):
@@ -77,7 +77,7 @@ def test_tree_kinetic_energy_is_the_spec_formula(design, states):
         assert planar.kinetic_energy(pose, vel) == pytest.approx(t, rel=1e-13)
 
 
-def test_reduced_mass_matrix_at_home_is_the_spec_value():
+def test_reduced_mass_matrix_at_home_is_the_model_value():
     robot = rpr3.Robot.reference()
     M = peers.PinocchioRPR(robot).reduced_mass_matrix(robot.home_pose)
     np.testing.assert_allclose(M, np.diag([6.52, 6.52, 131.0]), rtol=2e-3, atol=1e-12)
