@@ -274,6 +274,43 @@ proptest! {
         check("LimitedOperational::control", lim.control(t, &x, &v), |rep| rep.applied.iter().copied().collect());
     }
 
+    /// The checked force limits on any numbers (a typed error or finite limits), the limited
+    /// controller built from what they accept, and the hot paths' trigonometry (a NaN only for
+    /// a non-finite argument, values in range otherwise).
+    #[test]
+    fn force_limits_and_trigonometry(
+        lo in vec3(200.0), hi in vec3(200.0), lim in proptest::option::of(real(200.0)),
+        h in real(1.0), t in real(20.0), x in pose(), v in vec3(10.0), a in real(1e3),
+    ) {
+        CALLS.fetch_add(2, Ordering::Relaxed);
+        let built = [
+            ForceLimits::new(lo, hi, h),
+            ForceLimits::from_options(lim, Some(lo), None, h),
+            ForceLimits::from_options(lim, None, Some(hi), h),
+            ForceLimits::from_options(lim, None, None, h),
+        ];
+        for limits in built.into_iter().flatten() {
+            finite("ForceLimits", limits.min.iter().chain(&limits.max).chain([&limits.horizon]));
+            prop_assert!((0..3).all(|i| limits.min[i] < limits.max[i]) && limits.horizon >= 0.0);
+            let r = Robot::reference();
+            let reference = rpr3_core::reference::report::control_test2(&r.home_pose());
+            let oct = OperationalComputedTorque { model: r, reference, gains: Gains::default() };
+            let mut ctl = LimitedOperational::new(oct, limits);
+            check("LimitedOperational::control (fuzzed limits)", ctl.control(t, &x, &v), |rep| {
+                rep.applied.iter().copied().collect()
+            });
+        }
+        let (sn, cs) = rpr3_core::math::sin_cos(a);
+        let at = rpr3_core::math::atan2(a, h);
+        if a.is_finite() {
+            prop_assert!(sn.abs() <= 1.0 && cs.abs() <= 1.0);
+        } else {
+            prop_assert!(sn.is_nan() && cs.is_nan());
+        }
+        prop_assert!(at.is_nan() == (a.is_nan() || h.is_nan()));
+        prop_assert!(at.is_nan() || at.abs() <= std::f64::consts::PI);
+    }
+
     #[test]
     fn mobility_never_overflows(b in any::<u32>(), j1 in any::<u32>(), j2 in any::<u32>()) {
         CALLS.fetch_add(1, Ordering::Relaxed);

@@ -1206,13 +1206,7 @@ mod tests {
         // Random SPD matrices `Q·diag(λ)·Qᵀ` of condition numbers up to 10⁸: the error within
         // a small multiple of cond·ε, as a backward-stable solve gives. (The adjugate, one
         // division instead of three, was tried and fails this: 400·cond·ε at 10⁸.)
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut rand = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rand = crate::math::test_random(0x9e37_79b9_7f4a_7c15);
         for k in 0..2000 {
             let cond = 10f64.powi(k % 9);
             let q = Mat3::from_fn(|_, _| rand()).qr().q();

@@ -98,6 +98,17 @@ pub fn centroid(p: &[Vec2; 3]) -> Vec2 {
     (p[0] + p[1] + p[2]) / 3.0
 }
 
+/// The unit tests' random numbers: a xorshift64 generator of uniform values in `[−½, ½)`.
+#[cfg(test)]
+pub(crate) fn test_random(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,13 +124,7 @@ mod tests {
     /// within 2 ulp of each other) from tiny to huge arguments, and on the special values.
     #[test]
     fn trigonometry_agrees_with_the_platform() {
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut rand = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rand = test_random(0x2545_f491_4f6c_dd1d);
         let mut worst: f64 = 0.0;
         for k in 0..200_000 {
             let scale = 10f64.powi(k % 24 - 8);

@@ -104,8 +104,7 @@ impl Robot {
             self.check_leg(i, q)?;
             out.lengths[i] = q;
             out.directions[i] = g / q;
-            out.alpha[i] = crate::math::atan2(g.y, g.x);
-            out.gamma[i] = wrap_angle(out.alpha[i] - pose[2]);
+            (out.alpha[i], out.gamma[i]) = joint_angles(&g, pose[2]);
             out.platform_anchors[i] = v;
         }
         Ok(out)
@@ -146,6 +145,15 @@ pub struct BatchError {
     pub index: usize,
     /// What failed there.
     pub error: KinematicsError,
+}
+
+/// A leg's joint angles from its vector `g = p + R(φ)·P_i − B_i`: the base joint's absolute
+/// angle `α_i = atan2(g_y, g_x)` and the platform joint's `γ_i = α_i − φ`, wrapped to
+/// `(−π, π]` (both 0-based on the x axis; `α_i = 0` for `g = 0`).
+#[inline]
+pub(crate) fn joint_angles(g: &Vec2, phi: f64) -> (f64, f64) {
+    let alpha = crate::math::atan2(g.y, g.x);
+    (alpha, wrap_angle(alpha - phi))
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@
 //! this module's iteration, so this module does not call them.
 
 mod inverse;
+pub(crate) use inverse::joint_angles;
 mod jacobian;
 mod metric;
 mod newton;

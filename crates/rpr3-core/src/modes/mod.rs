@@ -156,8 +156,7 @@ impl Robot {
         let mut gamma = Vec3::zeros();
         for i in 0..3 {
             let g = x + arms[i] - self.base()[i];
-            alpha[i] = g.y.atan2(g.x);
-            gamma[i] = wrap_angle(alpha[i] - phi);
+            (alpha[i], gamma[i]) = crate::kinematics::joint_angles(&g, phi);
         }
         let (_, j, ok) = self.lengths_and_jacobian_unchecked(&s.pose);
         let (det, branch) = if ok {
