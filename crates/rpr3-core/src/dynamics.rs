@@ -16,9 +16,9 @@
 use crate::domain::check_result;
 use crate::error::KinematicsError;
 use crate::kinematics::check_finite;
-use crate::math::{Mat, Mat2, Mat3, Pose, Vec2, Vec3, perp};
-use crate::robot::Robot;
-use crate::state::{JointState, LegState, State};
+use crate::math::{Lane, Lanes, Mat, Mat2, Mat3, Pose, Vec2, Vec3, lanes, perp, sum3};
+use crate::robot::{LegConstants, Robot};
+use crate::state::{JointState, LegLanes, LegState, State};
 
 /// Accelerations of all 9 coordinates and the joint reactions.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,6 +86,14 @@ macro_rules! with_terms {
             (true, true) => $robot.$f::<true, true>($($arg),*),
         }
     };
+    ($robot:ident . $f:ident :: <$t:ty> ( $($arg:expr),* )) => {
+        match ($robot.has_gravity(), $robot.has_damping()) {
+            (false, false) => $robot.$f::<false, false, $t>($($arg),*),
+            (true, false) => $robot.$f::<true, false, $t>($($arg),*),
+            (false, true) => $robot.$f::<false, true, $t>($($arg),*),
+            (true, true) => $robot.$f::<true, true, $t>($($arg),*),
+        }
+    };
 }
 
 impl Robot {
@@ -109,7 +117,7 @@ impl Robot {
     #[inline]
     pub fn leg_inertia(&self, leg: usize, q: f64) -> Mat2 {
         let c = &self.leg_constants()[leg];
-        Mat2::new(c.a + c.m2 * q * q - c.m2d2 * q, 0.0, 0.0, c.m2)
+        Mat2::new(angle_inertia(c, q), 0.0, 0.0, c.m2)
     }
 
     /// Leg `i`'s Coriolis matrix `C_i = [[m2 s q̇, m2 s θ̇], [−m2 s θ̇, 0]]`, `s = q − d2/2`
@@ -117,8 +125,7 @@ impl Robot {
     /// is skew.
     #[inline]
     pub fn leg_coriolis(&self, leg: usize, q: f64, leg_rates: &Vec2) -> Mat2 {
-        let c = &self.leg_constants()[leg];
-        let ms = c.m2 * q - 0.5 * c.m2d2;
+        let ms = coriolis_factor(&self.leg_constants()[leg], q);
         Mat2::new(
             ms * leg_rates[1],
             ms * leg_rates[0],
@@ -138,33 +145,34 @@ impl Robot {
     /// `(θ_i, q_i)`: gravity on the leg's first moment `m1·d1/2 + m2·(q − d2/2)`, and the
     /// joints' viscous friction (the platform joint's torque on the leg side).
     #[inline]
-    fn leg_forces(&self, i: usize, q: f64, u: &Vec2, n: &Vec2, rates: &Vec2, phid: f64) -> Vec2 {
-        with_terms!(self.leg_forces_with(i, q, u, n, rates, phid))
+    fn leg_forces(&self, i: usize, q: f64, u: &Vec2, rates: &Vec2, phid: f64) -> Vec2 {
+        let c = &self.leg_constants()[i];
+        let f =
+            with_terms!(self.leg_forces_with::<f64>(c, q, [u.x, u.y], [rates[0], rates[1]], phid));
+        Vec2::new(f[0], f[1])
     }
 
+    /// [`Self::leg_forces`] for one leg (`T = f64`) or the three ([`Lanes`]), with leg
+    /// direction `u` and rates `(θ̇, q̇)`.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn leg_forces_with<const GRAVITY: bool, const DAMPING: bool>(
+    fn leg_forces_with<const GRAVITY: bool, const DAMPING: bool, T: Lane>(
         &self,
-        i: usize,
-        q: f64,
-        u: &Vec2,
-        n: &Vec2,
-        rates: &Vec2,
+        c: &LegConstants<T>,
+        q: T,
+        u: [T; 2],
+        rates: [T; 2],
         phid: f64,
-    ) -> Vec2 {
-        let mut f = Vec2::zeros();
+    ) -> [T; 2] {
+        let mut f = [T::from(0.0), T::from(0.0)];
         if GRAVITY {
-            let c = &self.leg_constants()[i];
             let g = self.gravity();
-            f = Vec2::new((c.c0 + c.m2 * q) * g.dot(n), c.m2 * g.dot(u));
+            // n = perp(u).
+            let (g_n, g_u) = (-u[1] * g.x + u[0] * g.y, u[0] * g.x + u[1] * g.y);
+            f = [(c.c0 + c.m2 * q) * g_n, c.m2 * g_u];
         }
         if DAMPING {
-            let d = self.damping();
-            f -= Vec2::new(
-                d.base_joint[i] * rates[0] + d.platform_joint[i] * (rates[0] - phid),
-                d.actuated[i] * rates[1],
-            );
+            f[0] -= c.base_joint * rates[0] + platform_joint_friction(c, rates[0], phid);
+            f[1] -= c.actuated * rates[1];
         }
         f
     }
@@ -173,6 +181,19 @@ impl Robot {
     /// wrench and the platform joints' friction reactions.
     #[inline]
     fn platform_forces(&self, wrench: &Vec3, theta_rates: &Vec3, phid: f64) -> Vec3 {
+        let mut f = self.platform_external_forces(wrench);
+        if self.has_damping() {
+            let c = self.leg_constants();
+            f[2] += (0..3)
+                .map(|i| platform_joint_friction(&c[i], theta_rates[i], phid))
+                .sum::<f64>();
+        }
+        f
+    }
+
+    /// The part of `Q_E` that does not depend on the legs: the wrench and gravity.
+    #[inline(always)]
+    fn platform_external_forces(&self, wrench: &Vec3) -> Vec3 {
         let mut f = *wrench;
         if self.has_gravity() {
             let m = self.platform_inertia().mass;
@@ -180,46 +201,45 @@ impl Robot {
             f[0] += m * g.x;
             f[1] += m * g.y;
         }
-        if self.has_damping() {
-            let d = self.damping();
-            f[2] += (0..3)
-                .map(|i| d.platform_joint[i] * (theta_rates[i] - phid))
-                .sum::<f64>();
-        }
         f
     }
 
     /// `B_i·ξ̈_i + C_i·ξ̇_i − Q_i` of leg `i` at a state, for leg accelerations `xi_dd`.
     #[inline]
     fn leg_residual(&self, i: usize, leg: &LegState, xi_dd: &Vec2, phid: f64) -> Vec2 {
-        with_terms!(self.leg_residual_with(i, leg, xi_dd, phid))
+        let c = &self.leg_constants()[i];
+        let (u, rates) = (leg.direction, [leg.angle_rate, leg.length_rate]);
+        let xi_dd = [xi_dd[0], xi_dd[1]];
+        let r = with_terms!(self.leg_residual_with::<f64>(
+            c,
+            leg.length,
+            [u.x, u.y],
+            rates,
+            xi_dd,
+            phid
+        ));
+        Vec2::new(r[0], r[1])
     }
 
+    /// [`Self::leg_residual`] for one leg (`T = f64`) or the three ([`Lanes`]).
     #[inline(always)]
-    fn leg_residual_with<const GRAVITY: bool, const DAMPING: bool>(
+    #[allow(clippy::too_many_arguments)]
+    fn leg_residual_with<const GRAVITY: bool, const DAMPING: bool, T: Lane>(
         &self,
-        i: usize,
-        leg: &LegState,
-        xi_dd: &Vec2,
+        c: &LegConstants<T>,
+        q: T,
+        u: [T; 2],
+        rates: [T; 2],
+        xi_dd: [T; 2],
         phid: f64,
-    ) -> Vec2 {
-        let c = &self.leg_constants()[i];
-        let (q, thd, qd) = (leg.length, leg.angle_rate, leg.length_rate);
-        let i_theta = c.a + c.m2 * q * q - c.m2d2 * q;
-        let ms = c.m2 * q - 0.5 * c.m2d2;
-        let rates = Vec2::new(thd, qd);
-        let q_leg = self.leg_forces_with::<GRAVITY, DAMPING>(
-            i,
-            q,
-            &leg.direction,
-            &leg.normal(),
-            &rates,
-            phid,
-        );
-        Vec2::new(
-            i_theta * xi_dd[0] + 2.0 * ms * qd * thd - q_leg[0],
+    ) -> [T; 2] {
+        let [thd, qd] = rates;
+        let ms = coriolis_factor(c, q);
+        let q_leg = self.leg_forces_with::<GRAVITY, DAMPING, T>(c, q, u, rates, phid);
+        [
+            angle_inertia(c, q) * xi_dd[0] + ms * qd * thd * 2.0 - q_leg[0],
             c.m2 * xi_dd[1] - ms * thd * thd - q_leg[1],
-        )
+        ]
     }
 
     /// The minimal-coordinate dynamics `M(x)·ẍ + h(x, ẋ, w) = J_Aᵀ·τ` at one state:
@@ -238,49 +258,78 @@ impl Robot {
     /// [`Self::minimal_dynamics`] at a computed [`State`] (`wrench` must be finite).
     #[inline]
     pub fn minimal_dynamics_at(&self, s: &State, wrench: &Vec3) -> MinimalDynamics {
-        let (m, bias) = self.mass_and_bias(s, wrench);
+        let l = LegLanes::of(s);
+        let (m, rhs) = self.minimal_terms(&l, s.velocity[2], &Vec3::zeros(), wrench);
         MinimalDynamics {
             mass: Mat3::new(m[0], m[1], m[2], m[1], m[3], m[4], m[2], m[4], m[5]),
-            bias,
+            bias: -rhs,
             jacobian: s.jacobian(),
             leg_rates: std::array::from_fn(|i| s.legs[i].rates()),
             lengths: s.lengths(),
         }
     }
 
-    /// `M` (its upper triangle `m00, m01, m02, m11, m12, m22`) and `h` at a state.
+    /// `M` (its upper triangle `m00, m01, m02, m11, m12, m22`) and `J_Aᵀ·τ − h` at a state,
+    /// the three legs' terms side by side ([`Lanes`]) and summed at the end.
     #[inline(always)]
-    fn mass_and_bias(&self, s: &State, wrench: &Vec3) -> ([f64; 6], Vec3) {
-        with_terms!(self.mass_and_bias_with(s, wrench))
+    fn minimal_terms(
+        &self,
+        l: &LegLanes,
+        phid: f64,
+        force: &Vec3,
+        wrench: &Vec3,
+    ) -> ([f64; 6], Vec3) {
+        with_terms!(self.minimal_terms_with(l, phid, force, wrench))
     }
 
     #[inline(always)]
-    fn mass_and_bias_with<const GRAVITY: bool, const DAMPING: bool>(
+    fn minimal_terms_with<const GRAVITY: bool, const DAMPING: bool>(
         &self,
-        s: &State,
+        l: &LegLanes,
+        phid: f64,
+        force: &Vec3,
         wrench: &Vec3,
     ) -> ([f64; 6], Vec3) {
-        let phid = s.velocity[2];
+        let c = &self.lane_constants().legs;
+        let q = l.length;
+        let i_theta = angle_inertia(c, q);
+        let [wt0, wt1, wt2] = l.angle_row;
+        let [wq0, wq1] = l.direction;
+        let wq2 = l.length_row_phi;
+        let (it0, it1, it2) = (i_theta * wt0, i_theta * wt1, i_theta * wt2);
+        let (mq0, mq1, mq2) = (c.m2 * wq0, c.m2 * wq1, c.m2 * wq2);
         let p = self.platform_inertia();
-        let mut m = [p.mass, 0.0, 0.0, p.mass, 0.0, p.inertia];
-        let mut bias = -self.platform_forces(wrench, &s.angle_rates(), phid);
-        for (i, (k, c)) in s.legs.iter().zip(self.leg_constants().iter()).enumerate() {
-            let q = k.length;
-            let i_theta = c.a + c.m2 * q * q - c.m2d2 * q;
-            let (wt, wq) = (&k.angle_row, &k.length_row);
-            let (it0, it1, it2) = (i_theta * wt[0], i_theta * wt[1], i_theta * wt[2]);
-            let (mq0, mq1, mq2) = (c.m2 * wq[0], c.m2 * wq[1], c.m2 * wq[2]);
-            m[0] += it0 * wt[0] + mq0 * wq[0];
-            m[1] += it0 * wt[1] + mq0 * wq[1];
-            m[2] += it0 * wt[2] + mq0 * wq[2];
-            m[3] += it1 * wt[1] + mq1 * wq[1];
-            m[4] += it1 * wt[2] + mq1 * wq[2];
-            m[5] += it2 * wt[2] + mq2 * wq[2];
-            // B_i·Ẇ_i ẋ + C_i·ξ̇_i − Q_i.
-            let rho = self.leg_residual_with::<GRAVITY, DAMPING>(i, k, &k.acceleration_bias, phid);
-            bias += rho[0] * wt + rho[1] * wq;
+        // M = B_E + Σ_i (I_θ,i w_θ,i w_θ,iᵀ + m2,i w_q,i w_q,iᵀ).
+        let m = [
+            p.mass + sum3(it0 * wt0 + mq0 * wq0),
+            sum3(it0 * wt1 + mq0 * wq1),
+            sum3(it0 * wt2 + mq0 * wq2),
+            p.mass + sum3(it1 * wt1 + mq1 * wq1),
+            sum3(it1 * wt2 + mq1 * wq2),
+            p.inertia + sum3(it2 * wt2 + mq2 * wq2),
+        ];
+        // J_Aᵀτ − h = Q_E + Σ_i (τ_i w_q,i − W_iᵀ(B_i·Ẇ_i ẋ + C_i·ξ̇_i − Q_i)).
+        let rates = [l.angle_rate, l.length_rate];
+        let rho = self.leg_residual_with::<GRAVITY, DAMPING, Lanes>(
+            c,
+            q,
+            l.direction,
+            rates,
+            l.acceleration_bias,
+            phid,
+        );
+        let f = lanes(|i| force[i]) - rho[1];
+        let mut torque = f * wq2 - rho[0] * wt2;
+        if DAMPING {
+            torque += platform_joint_friction(c, l.angle_rate, phid);
         }
-        (m, bias)
+        let rhs = self.platform_external_forces(wrench)
+            + Vec3::new(
+                sum3(f * wq0 - rho[0] * wt0),
+                sum3(f * wq1 - rho[0] * wt1),
+                sum3(torque),
+            );
+        (m, rhs)
     }
 
     /// The quantities a simulation records at a state `(x, ẋ, ẍ)` under forces `τ` (see
@@ -338,8 +387,10 @@ impl Robot {
         force: &Vec3,
         wrench: &Vec3,
     ) -> Result<Vec3, KinematicsError> {
-        let s = self.checked_state(pose, velocity, [("force", force), ("wrench", wrench)])?;
-        self.forward_dynamics_at(&s, force, wrench)
+        check_finite("force", force)?;
+        check_finite("wrench", wrench)?;
+        let l = self.checked_lanes(pose, velocity)?;
+        self.forward_dynamics_lanes(&l, pose, velocity[2], force, wrench)
     }
 
     /// [`Self::forward_dynamics`] at a computed [`State`] (`force` and `wrench` finite).
@@ -350,12 +401,23 @@ impl Robot {
         force: &Vec3,
         wrench: &Vec3,
     ) -> Result<Vec3, KinematicsError> {
-        let (m, bias) = self.mass_and_bias(s, wrench);
-        let [a, b, c] = &s.legs;
-        let rhs =
-            force[0] * a.length_row + force[1] * b.length_row + force[2] * c.length_row - bias;
+        self.forward_dynamics_lanes(&LegLanes::of(s), &s.pose, s.velocity[2], force, wrench)
+    }
+
+    /// [`Self::forward_dynamics`] from the legs' lanes at `pose` (the hot path: the legs are
+    /// never stored).
+    #[inline(always)]
+    pub(crate) fn forward_dynamics_lanes(
+        &self,
+        l: &LegLanes,
+        pose: &Pose,
+        phid: f64,
+        force: &Vec3,
+        wrench: &Vec3,
+    ) -> Result<Vec3, KinematicsError> {
+        let (m, rhs) = self.minimal_terms(l, phid, force, wrench);
         let acc = solve_spd3(&m, &rhs).ok_or(KinematicsError::Singular {
-            pose: [s.pose[0], s.pose[1], s.pose[2]],
+            pose: [pose[0], pose[1], pose[2]],
             iteration: 0,
             measure: 0.0,
             threshold: 0.0,
@@ -379,8 +441,7 @@ impl Robot {
         let mut t = 0.5 * (p.mass * (v[0] * v[0] + v[1] * v[1]) + p.inertia * v[2] * v[2]);
         for (i, k) in s.legs.iter().enumerate() {
             let c = &self.leg_constants()[i];
-            let q = k.length;
-            let i_theta = c.a + c.m2 * q * q - c.m2d2 * q;
+            let i_theta = angle_inertia(c, k.length);
             t += 0.5
                 * (i_theta * k.angle_rate * k.angle_rate + c.m2 * k.length_rate * k.length_rate);
         }
@@ -489,9 +550,17 @@ impl Robot {
             p.mass * acceleration[1],
             p.inertia * acceleration[2],
         ) - self.platform_forces(wrench, &s.angle_rates(), phid);
-        for (i, k) in s.legs.iter().enumerate() {
+        for (k, c) in s.legs.iter().zip(self.leg_constants()) {
             let xi_dd = k.accelerations(acceleration);
-            let rho = self.leg_residual_with::<GRAVITY, DAMPING>(i, k, &xi_dd, phid);
+            let (u, rates) = (k.direction, [k.angle_rate, k.length_rate]);
+            let rho = self.leg_residual_with::<GRAVITY, DAMPING, f64>(
+                c,
+                k.length,
+                [u.x, u.y],
+                rates,
+                [xi_dd[0], xi_dd[1]],
+                phid,
+            );
             f += rho[0] * k.angle_row + rho[1] * k.length_row;
         }
         f
@@ -587,8 +656,7 @@ impl Robot {
             t.j1[i] = cl.leg_block(i);
             let b = self.leg_inertia(i, q);
             t.b_diag[i] = Vec2::new(b[(0, 0)], b[(1, 1)]);
-            t.f_xi[i] = self.leg_forces(i, q, &u, &n, &rates, s.velocity[2])
-                + Vec2::new(0.0, force[i])
+            t.f_xi[i] = self.leg_forces(i, q, &u, &rates, s.velocity[2]) + Vec2::new(0.0, force[i])
                 - self.leg_coriolis(i, q, &rates) * rates;
             // c = −(J̃̇1 ξ̇ − J̃̇2 ẋ) − 2αΦ̇ − β²Φ.
             let ci = q * thd * thd * u - 2.0 * qd * thd * n - s.velocity[2].powi(2) * r;
@@ -829,6 +897,26 @@ fn check_constrained(a: &ConstrainedAcceleration) -> Result<(), KinematicsError>
         check_result("reaction", a.reactions[i].iter())?;
     }
     Ok(())
+}
+
+/// A leg's inertia about its base joint, `I_θ,i(q) = a + m2·q² − m2·d2·q` (the first entry of
+/// `B_i`).
+#[inline(always)]
+fn angle_inertia<T: Lane>(c: &LegConstants<T>, q: T) -> T {
+    c.a + c.m2 * q * q - c.m2d2 * q
+}
+
+/// `m2·s = m2·(q − d2/2)`, the factor of the Coriolis matrix `C_i`.
+#[inline(always)]
+fn coriolis_factor<T: Lane>(c: &LegConstants<T>, q: T) -> T {
+    c.m2 * q - c.m2d2 * 0.5
+}
+
+/// The torque of leg `i`'s platform-joint friction, `d_P,i·(θ̇_i − φ̇)` (the joint turns at
+/// the leg's rate relative to the platform's): on the platform, and its opposite on the leg.
+#[inline(always)]
+fn platform_joint_friction<T: Lane>(c: &LegConstants<T>, theta_rate: T, phid: f64) -> T {
+    c.platform_joint * (theta_rate - phid)
 }
 
 /// Solve `M·x = b` for a symmetric positive definite 3×3 `M`, given by its upper triangle

@@ -18,6 +18,47 @@ pub type Pose = Vector3<f64>;
 /// A generic fixed-size matrix (used by the report's loop-closure matrices).
 pub type Mat<const R: usize, const C: usize> = SMatrix<f64, R, C>;
 
+/// The three legs side by side, one SIMD lane each (`wide::f64x4`: two SSE2 registers, one
+/// AVX register, or NEON pairs). Lane `i < 3` is leg `i`; the fourth lane repeats leg 3, so
+/// that it computes finite values, and [`sum3`] leaves it out. The per-state stage computes
+/// every leg's kinematics and dynamic terms this way: each operation is one or two packed
+/// instructions for the three legs, and the lanes' sums are the only horizontal operations.
+pub(crate) type Lanes = wide::f64x4;
+
+/// A number the leg formulas are written for once: one leg's `f64`, or [`Lanes`] for the
+/// three at once. Arithmetic is IEEE lane by lane, so a leg's value is the same bits either
+/// way.
+pub(crate) trait Lane:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::Neg<Output = Self>
+    + std::ops::Mul<f64, Output = Self>
+    + std::ops::Add<f64, Output = Self>
+    + std::ops::Sub<f64, Output = Self>
+    + std::ops::AddAssign
+    + std::ops::SubAssign
+    + From<f64>
+{
+}
+impl Lane for f64 {}
+impl Lane for Lanes {}
+
+/// The legs' values `f(0), f(1), f(2)` as [`Lanes`] (the fourth lane repeats `f(2)`).
+#[inline(always)]
+pub(crate) fn lanes(f: impl Fn(usize) -> f64) -> Lanes {
+    Lanes::new([f(0), f(1), f(2), f(2)])
+}
+
+/// `Σ_i x_i` over the three legs, in leg order: `(x_0 + x_1) + x_2`.
+#[inline(always)]
+pub(crate) fn sum3(x: Lanes) -> f64 {
+    let [a, b, c, _] = x.to_array();
+    a + b + c
+}
+
 /// `(sin x, cos x)`, the one home of the trigonometry on the hot paths (the platform's
 /// rotation, the legs' angles in the 9-coordinate forms).
 ///

@@ -1,7 +1,7 @@
 //! The robot description: geometry, dynamic parameters and stroke limits, validated once.
 
 use crate::error::ModelError;
-use crate::math::{Pose, Vec2, Vec3, centroid};
+use crate::math::{Lanes, Pose, Vec2, Vec3, centroid, lanes};
 
 /// Dynamic parameters of one leg (docs/model.md §7): a cylinder pivoting at the base anchor and a
 /// piston sliding in it, whose far end is the platform joint. Slender bars.
@@ -191,6 +191,8 @@ pub struct Robot {
     home: Pose,
     /// Per-leg constants of the dynamics, derived once from `desc`.
     leg_constants: [LegConstants; 3],
+    /// The same constants and the anchors, one leg per lane.
+    lanes: LaneConstants,
     /// Whether gravity is non-zero (its terms are skipped otherwise).
     has_gravity: bool,
     /// Whether any friction coefficient is non-zero.
@@ -199,22 +201,58 @@ pub struct Robot {
 
 /// A leg's constants of the dynamics, derived once at construction from its parameters
 /// (cylinder `m1`, `d1`; piston `m2`, `d2`): the leg's inertia about its base joint is
-/// `a + m2·q² − m2·d2·q` and its first moment `c0 + m2·q`.
+/// `a + m2·q² − m2·d2·q` and its first moment `c0 + m2·q`; with its joints' friction.
+/// `T` is one leg's `f64`, or [`Lanes`] for the three (see [`crate::math::Lane`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct LegConstants {
+pub(crate) struct LegConstants<T = f64> {
     /// `a = m1·d1²/3 + m2·d2²/3`.
-    pub a: f64,
+    pub a: T,
     /// `m2`.
-    pub m2: f64,
+    pub m2: T,
     /// `m2·d2`.
-    pub m2d2: f64,
+    pub m2d2: T,
     /// `c0 = m1·d1/2 − m2·d2/2`.
-    pub c0: f64,
+    pub c0: T,
+    /// Viscous friction of the base joint, the platform joint and the prismatic joint.
+    pub base_joint: T,
+    pub platform_joint: T,
+    pub actuated: T,
+}
+
+/// The legs' constants and anchors, one leg per lane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LaneConstants {
+    pub legs: LegConstants<Lanes>,
+    /// `B_i` and `P_i`, by coordinate.
+    pub base: [Lanes; 2],
+    pub platform: [Lanes; 2],
+}
+
+impl LaneConstants {
+    fn new(legs: &[LegConstants; 3], base: &[Vec2; 3], platform: &[Vec2; 3]) -> Self {
+        let field = |f: fn(&LegConstants) -> f64| lanes(|i| f(&legs[i]));
+        Self {
+            legs: LegConstants {
+                a: field(|c| c.a),
+                m2: field(|c| c.m2),
+                m2d2: field(|c| c.m2d2),
+                c0: field(|c| c.c0),
+                base_joint: field(|c| c.base_joint),
+                platform_joint: field(|c| c.platform_joint),
+                actuated: field(|c| c.actuated),
+            },
+            base: [lanes(|i| base[i].x), lanes(|i| base[i].y)],
+            platform: [lanes(|i| platform[i].x), lanes(|i| platform[i].y)],
+        }
+    }
 }
 
 impl LegConstants {
-    fn new(l: &LegParameters) -> Self {
+    fn new(l: &LegParameters, d: &Damping, i: usize) -> Self {
         Self {
+            base_joint: d.base_joint[i],
+            platform_joint: d.platform_joint[i],
+            actuated: d.actuated[i],
             a: l.cylinder_mass * l.cylinder_length.powi(2) / 3.0
                 + l.piston_mass * l.piston_length.powi(2) / 3.0,
             m2: l.piston_mass,
@@ -366,11 +404,14 @@ impl Robot {
             .iter()
             .flatten()
             .any(|&c| c != 0.0);
+        let leg_constants =
+            std::array::from_fn(|i| LegConstants::new(&desc.legs[i], &desc.damping, i));
         Ok(Self {
             length_scale: base_diameter.max(platform_diameter),
             platform_radius,
             home,
-            leg_constants: std::array::from_fn(|i| LegConstants::new(&desc.legs[i])),
+            leg_constants,
+            lanes: LaneConstants::new(&leg_constants, &desc.base, &desc.platform),
             has_gravity: desc.gravity != Vec2::zeros(),
             has_damping,
             desc,
@@ -425,6 +466,11 @@ impl Robot {
     #[inline]
     pub(crate) fn leg_constants(&self) -> &[LegConstants; 3] {
         &self.leg_constants
+    }
+    /// The legs' constants and anchors, one leg per lane.
+    #[inline]
+    pub(crate) fn lane_constants(&self) -> &LaneConstants {
+        &self.lanes
     }
     /// Whether gravity is non-zero.
     #[inline]

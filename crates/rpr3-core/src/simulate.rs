@@ -8,7 +8,7 @@ use crate::integrate::{
 };
 use crate::math::{Mat, Pose, Vec2, Vec3, wrap_angle};
 use crate::robot::Robot;
-use crate::state::{JointState, State};
+use crate::state::{JointState, LegLanes};
 use nalgebra::SVector;
 
 /// Which equations of motion are integrated.
@@ -318,7 +318,7 @@ struct MinimalModel<'a> {
 }
 
 impl Model<6> for MinimalModel<'_> {
-    type Stage = State;
+    type Stage = LegLanes;
     #[inline(always)]
     fn platform(&self, y: &SVector<f64, 6>) -> (Pose, Vec3) {
         (Pose::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5]))
@@ -328,22 +328,26 @@ impl Model<6> for MinimalModel<'_> {
         &self,
         y: &SVector<f64, 6>,
         tau: &Vec3,
-    ) -> Result<(SVector<f64, 6>, State), KinematicsError> {
+    ) -> Result<(SVector<f64, 6>, LegLanes), KinematicsError> {
         let (x, v) = self.platform(y);
-        let s = self.robot.state(&x, &v)?;
-        let a = self.robot.forward_dynamics_at(&s, tau, &self.wrench)?;
+        let l = self.robot.checked_lanes(&x, &v)?;
+        let a = self
+            .robot
+            .forward_dynamics_lanes(&l, &x, v[2], tau, &self.wrench)?;
         Ok((
             SVector::<f64, 6>::new(v[0], v[1], v[2], a[0], a[1], a[2]),
-            s,
+            l,
         ))
     }
     fn sample(
         &self,
-        _y: &SVector<f64, 6>,
+        y: &SVector<f64, 6>,
         dy: &SVector<f64, 6>,
-        s: State,
+        l: LegLanes,
         tau: &Vec3,
     ) -> Result<Sample, KinematicsError> {
+        let (x, v) = self.platform(y);
+        let s = l.state(&x, &v);
         let a = Vec3::new(dy[3], dy[4], dy[5]);
         let m = self.robot.motion_summary_at(&s, &a, tau);
         Ok(Sample {

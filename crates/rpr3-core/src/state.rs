@@ -25,7 +25,7 @@
 
 use crate::error::KinematicsError;
 use crate::kinematics::check_finite;
-use crate::math::{Mat3, Pose, Vec2, Vec3, perp};
+use crate::math::{Lanes, Mat3, Pose, Vec2, Vec3, lanes, perp, sin_cos};
 use crate::robot::Robot;
 
 /// The mechanism's state in the 9 coordinates of the report's forms.
@@ -212,43 +212,71 @@ impl Robot {
         velocity: &Vec3,
         out: &mut State,
     ) -> Result<(), KinematicsError> {
+        *out = self.checked_lanes(pose, velocity)?.state(pose, velocity);
+        Ok(())
+    }
+
+    /// [`Self::leg_lanes`] after the check of its arguments (finite, within the domain).
+    #[inline(always)]
+    pub(crate) fn checked_lanes(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+    ) -> Result<LegLanes, KinematicsError> {
         check_finite("pose", pose)?;
         check_finite("velocity", velocity)?;
-        let p = Vec2::new(pose[0], pose[1]);
-        let pd = Vec2::new(velocity[0], velocity[1]);
-        let phid = velocity[2];
-        let arms = self.arms(pose[2]);
-        let min_len = self.min_leg_length();
-        out.pose = *pose;
-        out.velocity = *velocity;
-        for (i, (leg, r)) in out.legs.iter_mut().zip(arms.iter()).enumerate() {
-            let w = perp(r);
-            let g = p + r - self.base()[i];
-            let q = g.norm();
-            if !(q > min_len) {
-                return Err(KinematicsError::DegenerateLeg { leg: i, length: q });
-            }
-            let inv_q = 1.0 / q;
-            let u = g * inv_q;
-            let n = perp(&u);
-            let gd = pd + phid * w;
-            let qd = u.dot(&gd);
-            let thd = n.dot(&gd) * inv_q;
-            let g0 = -phid * phid * r;
-            *leg = LegState {
-                length: q,
-                direction: u,
-                angle_row: Vec3::new(n.x * inv_q, n.y * inv_q, n.dot(&w) * inv_q),
-                length_row: Vec3::new(u.x, u.y, u.dot(&w)),
-                angle_rate: thd,
-                length_rate: qd,
-                acceleration_bias: Vec2::new(
-                    (n.dot(&g0) - 2.0 * qd * thd) * inv_q,
-                    u.dot(&g0) + q * thd * thd,
-                ),
-            };
+        self.leg_lanes(pose, velocity)
+    }
+
+    /// Every leg's kinematics at `(pose, velocity)` side by side (the [module](self) table's
+    /// formulas, once, on [`Lanes`]): what [`Self::state`] stores per leg and what the hot
+    /// paths read without storing. The arguments are not checked (the callers have).
+    ///
+    /// Errors: [`KinematicsError::DegenerateLeg`] where a leg has (numerically) zero length.
+    #[inline(always)]
+    pub(crate) fn leg_lanes(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+    ) -> Result<LegLanes, KinematicsError> {
+        let k = self.lane_constants();
+        let (sin, cos) = sin_cos(pose[2]);
+        let [px, py] = k.platform;
+        // r_i = R(φ)·P_i, its normal w_i = perp(r_i), G_i = p + r_i − B_i.
+        let (rx, ry) = (px * cos - py * sin, px * sin + py * cos);
+        let (wx, wy) = (-ry, rx);
+        let gx = rx + pose[0] - k.base[0];
+        let gy = ry + pose[1] - k.base[1];
+        let q = (gx * gx + gy * gy).sqrt();
+        let degenerate = q.simd_le(Lanes::splat(self.min_leg_length())) | q.is_nan();
+        if degenerate.any() {
+            let leg = (degenerate.to_bitmask().trailing_zeros() as usize).min(2);
+            return Err(KinematicsError::DegenerateLeg {
+                leg,
+                length: q.to_array()[leg],
+            });
         }
-        Ok(())
+        let inv_q = Lanes::ONE / q;
+        let (ux, uy) = (gx * inv_q, gy * inv_q);
+        let (nx, ny) = (-uy, ux);
+        let phid = velocity[2];
+        let gdx = wx * phid + velocity[0];
+        let gdy = wy * phid + velocity[1];
+        let qd = ux * gdx + uy * gdy;
+        let thd = (nx * gdx + ny * gdy) * inv_q;
+        let (g0x, g0y) = (rx * (-phid * phid), ry * (-phid * phid));
+        Ok(LegLanes {
+            length: q,
+            direction: [ux, uy],
+            angle_row: [nx * inv_q, ny * inv_q, (nx * wx + ny * wy) * inv_q],
+            length_row_phi: ux * wx + uy * wy,
+            angle_rate: thd,
+            length_rate: qd,
+            acceleration_bias: [
+                (nx * g0x + ny * g0y - qd * thd * 2.0) * inv_q,
+                ux * g0x + uy * g0y + q * thd * thd,
+            ],
+        })
     }
 
     /// The time derivative `J̇_A(x, ẋ)` of the analytic Jacobian, so that
@@ -276,6 +304,63 @@ impl Robot {
     #[inline]
     pub fn min_leg_length(&self) -> f64 {
         1e-12 * self.length_scale()
+    }
+}
+
+/// The [`LegState`] fields of the three legs, one leg per lane (see [`Robot::leg_lanes`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LegLanes {
+    pub length: Lanes,
+    pub direction: [Lanes; 2],
+    pub angle_row: [Lanes; 3],
+    /// The third entry of the length row (its first two are `direction`).
+    pub length_row_phi: Lanes,
+    pub angle_rate: Lanes,
+    pub length_rate: Lanes,
+    pub acceleration_bias: [Lanes; 2],
+}
+
+impl LegLanes {
+    /// The per-leg [`State`] at `(pose, velocity)`.
+    #[inline(always)]
+    pub(crate) fn state(&self, pose: &Pose, velocity: &Vec3) -> State {
+        let q = self.length.to_array();
+        let [ux, uy] = self.direction.map(|l| l.to_array());
+        let [t0, t1, t2] = self.angle_row.map(|l| l.to_array());
+        let wq2 = self.length_row_phi.to_array();
+        let (thd, qd) = (self.angle_rate.to_array(), self.length_rate.to_array());
+        let [b0, b1] = self.acceleration_bias.map(|l| l.to_array());
+        State {
+            pose: *pose,
+            velocity: *velocity,
+            legs: std::array::from_fn(|i| LegState {
+                length: q[i],
+                direction: Vec2::new(ux[i], uy[i]),
+                angle_row: Vec3::new(t0[i], t1[i], t2[i]),
+                length_row: Vec3::new(ux[i], uy[i], wq2[i]),
+                angle_rate: thd[i],
+                length_rate: qd[i],
+                acceleration_bias: Vec2::new(b0[i], b1[i]),
+            }),
+        }
+    }
+
+    /// The lanes of a stored [`State`] (the inverse of [`Self::state`]).
+    #[inline(always)]
+    pub(crate) fn of(s: &State) -> Self {
+        let l = &s.legs;
+        Self {
+            length: lanes(|i| l[i].length),
+            direction: [lanes(|i| l[i].direction.x), lanes(|i| l[i].direction.y)],
+            angle_row: std::array::from_fn(|k| lanes(|i| l[i].angle_row[k])),
+            length_row_phi: lanes(|i| l[i].length_row[2]),
+            angle_rate: lanes(|i| l[i].angle_rate),
+            length_rate: lanes(|i| l[i].length_rate),
+            acceleration_bias: [
+                lanes(|i| l[i].acceleration_bias.x),
+                lanes(|i| l[i].acceleration_bias.y),
+            ],
+        }
     }
 }
 
