@@ -18,7 +18,7 @@ use crate::error::KinematicsError;
 use crate::kinematics::check_finite;
 use crate::math::{Lane, Lanes, Mat, Mat2, Mat3, Pose, Vec2, Vec3, lanes, perp, sum3};
 use crate::robot::{LegConstants, Robot};
-use crate::state::{JointState, LegLanes, LegState, State};
+use crate::state::{JointState, LegLanes, State};
 
 /// Accelerations of all 9 coordinates and the joint reactions.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -204,24 +204,8 @@ impl Robot {
         f
     }
 
-    /// `B_i·ξ̈_i + C_i·ξ̇_i − Q_i` of leg `i` at a state, for leg accelerations `xi_dd`.
-    #[inline]
-    fn leg_residual(&self, i: usize, leg: &LegState, xi_dd: &Vec2, phid: f64) -> Vec2 {
-        let c = &self.leg_constants()[i];
-        let (u, rates) = (leg.direction, [leg.angle_rate, leg.length_rate]);
-        let xi_dd = [xi_dd[0], xi_dd[1]];
-        let r = with_terms!(self.leg_residual_with::<f64>(
-            c,
-            leg.length,
-            [u.x, u.y],
-            rates,
-            xi_dd,
-            phid
-        ));
-        Vec2::new(r[0], r[1])
-    }
-
-    /// [`Self::leg_residual`] for one leg (`T = f64`) or the three ([`Lanes`]).
+    /// `B_i·ξ̈_i + C_i·ξ̇_i − Q_i` of a leg at a state, for leg accelerations `xi_dd`: one leg
+    /// (`T = f64`) or the three ([`Lanes`]).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn leg_residual_with<const GRAVITY: bool, const DAMPING: bool, T: Lane>(
@@ -350,14 +334,32 @@ impl Robot {
 
     /// [`Self::motion_summary`] at a computed [`State`].
     pub fn motion_summary_at(&self, s: &State, acceleration: &Vec3, force: &Vec3) -> MotionSummary {
+        let l = LegLanes::of(s);
+        self.motion_summary_lanes(&l, &s.pose, &s.velocity, acceleration, force)
+    }
+
+    /// [`Self::motion_summary`] from the legs' lanes at `(pose, velocity)`.
+    #[inline(always)]
+    pub(crate) fn motion_summary_lanes(
+        &self,
+        l: &LegLanes,
+        pose: &Pose,
+        velocity: &Vec3,
+        acceleration: &Vec3,
+        force: &Vec3,
+    ) -> MotionSummary {
+        let q = l.length.to_array();
+        let [ux, uy] = l.direction.map(|x| x.to_array());
+        let wq2 = l.length_row_phi.to_array();
+        let qd = l.length_rate.to_array();
         MotionSummary {
-            lengths: s.lengths(),
-            leg_rates: s.length_rates(),
-            angles: s.angles(),
-            reactions: self.reaction_forces_at(s, acceleration, force),
-            kinetic_energy: self.kinetic_energy_at(s),
-            potential_energy: self.potential_energy_at(s),
-            det_jacobian: s.jacobian().determinant(),
+            lengths: Vec3::new(q[0], q[1], q[2]),
+            leg_rates: Vec3::new(qd[0], qd[1], qd[2]),
+            angles: Vec3::from_fn(|i, _| crate::math::atan2(uy[i], ux[i])),
+            reactions: self.reactions_lanes(l, velocity[2], acceleration, force),
+            kinetic_energy: self.kinetic_energy_lanes(l, velocity),
+            potential_energy: self.potential_energy_lanes(l, pose),
+            det_jacobian: Mat3::from_fn(|i, k| [ux[i], uy[i], wq2[i]][k]).determinant(),
         }
     }
 
@@ -436,16 +438,17 @@ impl Robot {
     /// [`Self::kinetic_energy`] at a computed [`State`].
     #[inline]
     pub fn kinetic_energy_at(&self, s: &State) -> f64 {
+        self.kinetic_energy_lanes(&LegLanes::of(s), &s.velocity)
+    }
+
+    /// [`Self::kinetic_energy`] from the legs' lanes.
+    #[inline(always)]
+    fn kinetic_energy_lanes(&self, l: &LegLanes, v: &Vec3) -> f64 {
         let p = self.platform_inertia();
-        let v = &s.velocity;
-        let mut t = 0.5 * (p.mass * (v[0] * v[0] + v[1] * v[1]) + p.inertia * v[2] * v[2]);
-        for (i, k) in s.legs.iter().enumerate() {
-            let c = &self.leg_constants()[i];
-            let i_theta = angle_inertia(c, k.length);
-            t += 0.5
-                * (i_theta * k.angle_rate * k.angle_rate + c.m2 * k.length_rate * k.length_rate);
-        }
-        t
+        let c = &self.lane_constants().legs;
+        let (thd, qd) = (l.angle_rate, l.length_rate);
+        let legs = (angle_inertia(c, l.length) * thd * thd + c.m2 * qd * qd) * 0.5;
+        0.5 * (p.mass * (v[0] * v[0] + v[1] * v[1]) + p.inertia * v[2] * v[2]) + sum3(legs)
     }
 
     /// Potential energy of gravity, `V = −g·Σ_bodies m·c` (zero at the base origin), with the
@@ -461,17 +464,22 @@ impl Robot {
     /// `−(m1 + m2)·g·B_i − (m1·d1/2 + m2·(q_i − d2/2))·g·u_i`.
     #[inline]
     pub fn potential_energy_at(&self, s: &State) -> f64 {
+        self.potential_energy_lanes(&LegLanes::of(s), &s.pose)
+    }
+
+    /// [`Self::potential_energy`] from the legs' lanes.
+    #[inline(always)]
+    fn potential_energy_lanes(&self, l: &LegLanes, pose: &Pose) -> f64 {
         if !self.has_gravity() {
             return 0.0;
         }
         let g = self.gravity();
-        let mut v = -self.platform_inertia().mass * g.dot(&Vec2::new(s.pose[0], s.pose[1]));
-        for (i, k) in s.legs.iter().enumerate() {
-            let c = &self.leg_constants()[i];
-            let m = self.legs()[i].cylinder_mass + c.m2;
-            v -= m * g.dot(&self.base()[i]) + (c.c0 + c.m2 * k.length) * g.dot(&k.direction);
-        }
-        v
+        let k = self.lane_constants();
+        let c = &k.legs;
+        let [ux, uy] = l.direction;
+        let legs = c.mass * (k.base[0] * g.x + k.base[1] * g.y)
+            + (c.c0 + c.m2 * l.length) * (ux * g.x + uy * g.y);
+        -self.platform_inertia().mass * g.dot(&Vec2::new(pose[0], pose[1])) - sum3(legs)
     }
 
     /// Power dissipated by the viscous friction at a state (≥ 0).
@@ -584,12 +592,48 @@ impl Robot {
     /// [`Self::reaction_forces`] at a computed [`State`].
     #[inline]
     pub fn reaction_forces_at(&self, s: &State, acceleration: &Vec3, force: &Vec3) -> [Vec2; 3] {
-        std::array::from_fn(|i| {
-            let k = &s.legs[i];
-            let rhs = Vec2::new(0.0, force[i])
-                - self.leg_residual(i, k, &k.accelerations(acceleration), s.velocity[2]);
-            rhs[1] * k.direction + (rhs[0] / k.length) * k.normal()
-        })
+        self.reactions_lanes(&LegLanes::of(s), s.velocity[2], acceleration, force)
+    }
+
+    /// The reactions from the legs' lanes: `λ_i = ρ_q·u_i + (ρ_θ/q_i)·n_i` with
+    /// `ρ = (0, τ_i) − (B_i ξ̈_i + C_i ξ̇_i − Q_i)`.
+    #[inline(always)]
+    fn reactions_lanes(
+        &self,
+        l: &LegLanes,
+        phid: f64,
+        acceleration: &Vec3,
+        force: &Vec3,
+    ) -> [Vec2; 3] {
+        with_terms!(self.reactions_lanes_with(l, phid, acceleration, force))
+    }
+
+    #[inline(always)]
+    fn reactions_lanes_with<const GRAVITY: bool, const DAMPING: bool>(
+        &self,
+        l: &LegLanes,
+        phid: f64,
+        acceleration: &Vec3,
+        force: &Vec3,
+    ) -> [Vec2; 3] {
+        let c = &self.lane_constants().legs;
+        let xi_dd = l.accelerations(acceleration);
+        let rates = [l.angle_rate, l.length_rate];
+        let rho = self.leg_residual_with::<GRAVITY, DAMPING, Lanes>(
+            c,
+            l.length,
+            l.direction,
+            rates,
+            xi_dd,
+            phid,
+        );
+        let along = lanes(|i| force[i]) - rho[1];
+        let across = -rho[0] / l.length;
+        let [ux, uy] = l.direction;
+        // n = perp(u).
+        let lx = (along * ux - across * uy).to_array();
+        let ly = (along * uy + across * ux).to_array();
+        std::array::from_fn(|i| Vec2::new(lx[i], ly[i]))
     }
 
     /// The consistent 9-coordinate state of a platform state (inverse kinematics of `x` and
@@ -1004,6 +1048,73 @@ mod tests {
                 )
             })
             .collect()
+    }
+
+    /// The lanes compute each leg as the one-leg (`f64`) formulas do, and the fourth lane (a
+    /// copy of leg 3) reaches no sum: the minimal form's `M` and `J_Aᵀτ − h`, the reactions
+    /// and the energies against the sums written out leg by leg (to round-off: the sums are
+    /// taken in another order).
+    #[test]
+    fn lanes_are_the_legs_one_at_a_time() {
+        for r in robots() {
+            for (x, v, a) in states(&r) {
+                let tau = Vec3::new(2.0, -3.0, 5.0);
+                let w = Vec3::new(0.3, -0.7, 1.1);
+                let s = r.state(&x, &v).unwrap();
+                let l = LegLanes::of(&s);
+                let phid = v[2];
+                let (m, rhs) = r.minimal_terms(&l, phid, &tau, &w);
+                let (mut m1, mut rhs1) = (r.platform_mass_matrix(), Vec3::zeros());
+                rhs1 += r.platform_forces(&w, &s.angle_rates(), phid);
+                let mut reactions = [Vec2::zeros(); 3];
+                let (mut t, mut pot) = (0.0, 0.0);
+                for (i, k) in s.legs.iter().enumerate() {
+                    let c = &r.leg_constants()[i];
+                    let (u, rates) = (
+                        [k.direction.x, k.direction.y],
+                        [k.angle_rate, k.length_rate],
+                    );
+                    let b = r.leg_inertia(i, k.length);
+                    m1 += b[(0, 0)] * k.angle_row * k.angle_row.transpose()
+                        + b[(1, 1)] * k.length_row * k.length_row.transpose();
+                    let bias = [k.acceleration_bias.x, k.acceleration_bias.y];
+                    let rho =
+                        with_terms!(r.leg_residual_with::<f64>(c, k.length, u, rates, bias, phid));
+                    rhs1 += tau[i] * k.length_row - rho[0] * k.angle_row - rho[1] * k.length_row;
+                    let xi = k.accelerations(&a);
+                    let rho = with_terms!(r.leg_residual_with::<f64>(
+                        c,
+                        k.length,
+                        u,
+                        rates,
+                        [xi.x, xi.y],
+                        phid
+                    ));
+                    reactions[i] =
+                        (tau[i] - rho[1]) * k.direction - (rho[0] / k.length) * k.normal();
+                    t += 0.5 * k.rates().dot(&(b * k.rates()));
+                    pot -= c.mass * r.gravity().dot(&r.base()[i])
+                        + (c.c0 + c.m2 * k.length) * r.gravity().dot(&k.direction);
+                }
+                let m_lanes = Mat3::new(m[0], m[1], m[2], m[1], m[3], m[4], m[2], m[4], m[5]);
+                let scale = m1.norm();
+                assert!((m_lanes - m1).norm() <= 1e-14 * scale, "{m_lanes} vs {m1}");
+                assert!(
+                    (rhs - rhs1).norm() <= 1e-12 * (1.0 + rhs1.norm()),
+                    "{rhs} vs {rhs1}"
+                );
+                let lr = r.reaction_forces_at(&s, &a, &tau);
+                for i in 0..3 {
+                    assert!((lr[i] - reactions[i]).norm() <= 1e-12 * (1.0 + reactions[i].norm()));
+                }
+                t += 0.5 * v.dot(&(r.platform_mass_matrix() * v));
+                assert!((r.kinetic_energy_at(&s) - t).abs() <= 1e-13 * t.abs().max(1.0));
+                if r.has_gravity() {
+                    pot -= r.platform_inertia().mass * r.gravity().dot(&Vec2::new(x[0], x[1]));
+                    assert!((r.potential_energy_at(&s) - pot).abs() <= 1e-12 * pot.abs().max(1.0));
+                }
+            }
+        }
     }
 
     #[test]

@@ -213,6 +213,8 @@ pub(crate) struct LegConstants<T = f64> {
     pub m2d2: T,
     /// `c0 = m1·d1/2 − m2·d2/2`.
     pub c0: T,
+    /// The leg's mass `m1 + m2`.
+    pub mass: T,
     /// Viscous friction of the base joint, the platform joint and the prismatic joint.
     pub base_joint: T,
     pub platform_joint: T,
@@ -237,6 +239,7 @@ impl LaneConstants {
                 m2: field(|c| c.m2),
                 m2d2: field(|c| c.m2d2),
                 c0: field(|c| c.c0),
+                mass: field(|c| c.mass),
                 base_joint: field(|c| c.base_joint),
                 platform_joint: field(|c| c.platform_joint),
                 actuated: field(|c| c.actuated),
@@ -257,6 +260,7 @@ impl LegConstants {
                 + l.piston_mass * l.piston_length.powi(2) / 3.0,
             m2: l.piston_mass,
             m2d2: l.piston_mass * l.piston_length,
+            mass: l.cylinder_mass + l.piston_mass,
             c0: 0.5 * (l.cylinder_mass * l.cylinder_length - l.piston_mass * l.piston_length),
         }
     }

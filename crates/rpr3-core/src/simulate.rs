@@ -347,12 +347,11 @@ impl Model<6> for MinimalModel<'_> {
         tau: &Vec3,
     ) -> Result<Sample, KinematicsError> {
         let (x, v) = self.platform(y);
-        let s = l.state(&x, &v);
         let a = Vec3::new(dy[3], dy[4], dy[5]);
-        let m = self.robot.motion_summary_at(&s, &a, tau);
+        let m = self.robot.motion_summary_lanes(&l, &x, &v, &a, tau);
         Ok(Sample {
-            pose: s.pose,
-            velocity: s.velocity,
+            pose: x,
+            velocity: v,
             acceleration: a,
             q: m.lengths,
             qd: m.leg_rates,

@@ -345,6 +345,19 @@ impl LegLanes {
         }
     }
 
+    /// `ξ̈_i = W_i·ẍ + acceleration_bias` for a platform acceleration `ẍ`
+    /// ([`LegState::accelerations`]), as `(θ̈, q̈)` lanes.
+    #[inline(always)]
+    pub(crate) fn accelerations(&self, a: &Vec3) -> [Lanes; 2] {
+        let [t0, t1, t2] = self.angle_row;
+        let [ux, uy] = self.direction;
+        let [b0, b1] = self.acceleration_bias;
+        [
+            t0 * a[0] + t1 * a[1] + t2 * a[2] + b0,
+            ux * a[0] + uy * a[1] + self.length_row_phi * a[2] + b1,
+        ]
+    }
+
     /// The lanes of a stored [`State`] (the inverse of [`Self::state`]).
     #[inline(always)]
     pub(crate) fn of(s: &State) -> Self {
