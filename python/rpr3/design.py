@@ -34,6 +34,7 @@ from __future__ import annotations
 import copyreg
 import dataclasses
 import hashlib
+import inspect
 import json
 import math
 import os
@@ -211,18 +212,30 @@ class Task:
         return cls(**kw)
 
 
-def _settings(
-    *,
-    orientations: Sequence[float] = (0.0,),
-    grid_nodes: int = 41,
-    quantile: float = 0.05,
-    region: Sequence[float] | None = None,
-    mode_pose: Sequence[float] | None = None,
-    cuspidal: int | None = None,
-    cuspidal_ranges: Sequence[Sequence[float]] | None = None,
-    task: Task | Mapping[str, Any] | str | None = None,
-) -> dict:
-    """The metric settings as plain (picklable, JSON-able) values, checked for type."""
+# The metric settings `evaluate` takes by name; `sweep`, `optimize` and the command pass them
+# through as keywords. Their defaults live in one place, `evaluate`'s signature (read once,
+# below it).
+_SETTING_NAMES = (
+    "orientations",
+    "grid_nodes",
+    "quantile",
+    "region",
+    "mode_pose",
+    "cuspidal",
+    "cuspidal_ranges",
+    "task",
+)
+
+
+def _settings(**given: Any) -> dict:
+    """The metric settings as plain (picklable, JSON-able) values, checked for type: those
+    ``given``, the others at :func:`evaluate`'s defaults. TypeError for an unknown name."""
+    unknown = sorted(set(given) - set(_SETTING_NAMES))
+    if unknown:
+        raise TypeError(f"unexpected setting(s) {', '.join(map(repr, unknown))}")
+    values = {**_SETTING_DEFAULTS, **given}
+    orientations, grid_nodes, quantile = (values[k] for k in _SETTING_NAMES[:3])
+    region, mode_pose, cuspidal, cuspidal_ranges, task = (values[k] for k in _SETTING_NAMES[3:])
     if isinstance(task, str):
         task = Task(scenario=task)
     elif isinstance(task, Mapping):
@@ -567,6 +580,13 @@ def evaluate(
         calls, [b - a for a, b in spans], client=client, progress=progress, desc="designs"
     )
     return _frame({}, _concat(parts))
+
+
+_SETTING_DEFAULTS = {
+    name: p.default
+    for name, p in inspect.signature(evaluate).parameters.items()
+    if name in _SETTING_NAMES
+}
 
 
 def _check_settings(settings: dict) -> None:

@@ -140,6 +140,20 @@ def test_bad_arguments_raise_value_errors_naming_them():
         design.sweep(design.reference_family, BOUNDS, 0)
     with pytest.raises(ValueError, match="task: unknown"):
         design.evaluate([r], task={"scenario": "control-joint-test1", "gain": 3})
+    with pytest.raises(TypeError, match="'grid_node'"):
+        design.sweep(design.reference_family, BOUNDS, 4, grid_node=15)
+
+
+def test_sweep_and_evaluate_share_the_default_settings():
+    """The settings sweep leaves out are evaluate's defaults (read from its signature)."""
+    df = design.sweep(design.reference_family, BOUNDS, 4, seed=0)
+    names, points = design.sample_points(BOUNDS, 4, "sobol", seed=0)
+    ok = (df["error"] == "").to_numpy()
+    assert ok.sum() >= 2
+    robots = [design.reference_family(dict(zip(names, p))) for p in points[ok]]
+    one = design.evaluate(robots)
+    metrics = [c for c in one.columns if c != "design"]
+    frames_equal(df[ok][metrics].reset_index(drop=True), one[metrics].reset_index(drop=True))
 
 
 def test_sample_points_are_scipys_sobol_a_grid_and_uniform_draws():
