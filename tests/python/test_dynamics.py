@@ -325,6 +325,26 @@ def test_forward_dynamics_any_layout_is_the_same_and_satisfies_the_equations(hea
     np.testing.assert_array_equal(x, x0)
 
 
+def test_a_batch_larger_than_the_limit_is_refused_before_it_is_read(robot):
+    """A zero-stride view claims 2**40 rows of 24 bytes; it is refused at once (ValueError
+    naming the argument and the limit) instead of being read for hours or aborting on a
+    failed allocation; a zero-stride view within the limit is read as its values."""
+    from numpy.lib.stride_tricks import as_strided
+
+    x0 = robot.home_pose
+    huge = as_strided(x0, shape=(2**40, 3), strides=(0, 8))
+    zero = np.zeros(3)
+    with pytest.raises(ValueError, match=r"pose has 1099511627776 rows.*268435456"):
+        robot.forward_dynamics(huge, as_strided(zero, (2**40, 3), (0, 8)), huge)
+    with pytest.raises(ValueError, match="velocity has"):
+        robot.forward_dynamics(x0[None, :], as_strided(zero, (2**29, 3), (0, 8)), zero[None, :])
+    small = as_strided(x0, shape=(1000, 3), strides=(0, 8))
+    a = robot.forward_dynamics(small, np.zeros((1000, 3)), np.ones((1000, 3)))
+    np.testing.assert_array_equal(
+        a, np.tile(robot.forward_dynamics(x0, zero, np.ones(3)), (1000, 1))
+    )
+
+
 def test_forward_dynamics_batch_errors_name_the_argument_and_the_row(robot):
     x, v, f = states(n=600)
     bad = f.copy()

@@ -22,6 +22,12 @@ pub struct Rows {
     pub batch: bool,
 }
 
+/// The most states one call takes as an `(N, 3)` argument (2²⁸, 6 GiB of float64 per
+/// argument): checked before anything is read or allocated, so that an array that claims more
+/// rows than memory holds (a zero-stride view) is refused at once instead of being read for
+/// minutes or aborting on a failed allocation. Larger batches are split by the caller.
+pub const MAX_ROWS: usize = 1 << 28;
+
 fn shape_str(a: &ArrayViewD<'_, f64>) -> String {
     format!("{:?}", a.shape())
 }
@@ -40,6 +46,12 @@ fn check_rows(arr: &Arr<'_>, name: &str) -> PyResult<bool> {
             )));
         }
     };
+    if batch && a.shape()[0] > MAX_ROWS {
+        return Err(value(format!(
+            "{name} has {} rows, more than the {MAX_ROWS} states one call takes: split the batch",
+            a.shape()[0]
+        )));
+    }
     fn first_bad<'a>(it: impl Iterator<Item = &'a f64>) -> Option<(usize, f64)> {
         it.copied().enumerate().find(|(_, x)| !x.is_finite())
     }
@@ -60,7 +72,7 @@ fn check_rows(arr: &Arr<'_>, name: &str) -> PyResult<bool> {
 
 /// The rows of a checked `(3,)` or `(N, 3)` array: its buffer itself as `&[Vec3]` when it is
 /// C-contiguous and aligned (`Vec3` is three `f64`s, `bytemuck`-checked), one copy otherwise.
-fn rows_of<'a>(arr: &'a Arr<'_>) -> Cow<'a, [Vec3]> {
+fn rows_of<'a>(arr: &'a Arr<'_>) -> PyResult<Cow<'a, [Vec3]>> {
     // `ArrayView::to_slice`: C order only (numpy's `as_slice` also takes Fortran order,
     // whose buffer is not row after row).
     if let Some(rows) = arr
@@ -68,14 +80,18 @@ fn rows_of<'a>(arr: &'a Arr<'_>) -> Cow<'a, [Vec3]> {
         .to_slice()
         .and_then(|flat| bytemuck::try_cast_slice::<f64, Vec3>(flat).ok())
     {
-        return Cow::Borrowed(rows);
+        return Ok(Cow::Borrowed(rows));
     }
-    let flat: Vec<f64> = arr.as_array().iter().copied().collect();
-    Cow::Owned(
-        flat.chunks_exact(3)
-            .map(|c| Vec3::new(c[0], c[1], c[2]))
-            .collect(),
-    )
+    let a = arr.as_array();
+    let mut rows: Vec<Vec3> = Vec::new();
+    rows.try_reserve_exact(a.len() / 3).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!("{} rows of 3 float64", a.len() / 3))
+    })?;
+    let mut it = a.iter().copied();
+    while let (Some(x), Some(y), Some(z)) = (it.next(), it.next(), it.next()) {
+        rows.push(Vec3::new(x, y, z));
+    }
+    Ok(Cow::Owned(rows))
 }
 
 /// Read `(3,)` or `(N, 3)` float64 (any array-like is converted), checking shape and
@@ -84,7 +100,7 @@ fn rows_of<'a>(arr: &'a Arr<'_>) -> Cow<'a, [Vec3]> {
 pub fn rows3(arr: &Arr<'_>, name: &str) -> PyResult<Rows> {
     let batch = check_rows(arr, name)?;
     Ok(Rows {
-        rows: rows_of(arr).into_owned(),
+        rows: rows_of(arr)?.into_owned(),
         batch,
     })
 }
@@ -111,7 +127,7 @@ impl RowsView<'_> {
     }
 
     /// The rows (borrowed from the buffer when it is C-contiguous and aligned).
-    pub fn rows(&self) -> Cow<'_, [Vec3]> {
+    pub fn rows(&self) -> PyResult<Cow<'_, [Vec3]>> {
         rows_of(&self.array)
     }
 
@@ -130,8 +146,7 @@ pub fn rows_into<'py>(
     batch: bool,
     fill: impl FnOnce(&mut [Vec3]) -> PyResult<()>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let shape: &[usize] = if batch { &[n, 3] } else { &[3] };
-    let out = numpy::PyArrayDyn::<f64>::zeros(py, numpy::IxDyn(shape), false);
+    let out = zeros_rows(py, n, batch)?;
     {
         let mut w = out.try_readwrite()?;
         let flat = w
@@ -143,6 +158,33 @@ pub fn rows_into<'py>(
         fill(rows)?;
     }
     Ok(out.into_any())
+}
+
+/// A new zeroed float64 array of `n` rows (`(N, 3)`, or `(3,)` when not `batch`):
+/// numpy's `PyArray_Zeros`, its failure (out of memory) a Python `MemoryError` where
+/// `numpy::PyArray::zeros` would panic.
+fn zeros_rows(
+    py: Python<'_>,
+    n: usize,
+    batch: bool,
+) -> PyResult<Bound<'_, numpy::PyArrayDyn<f64>>> {
+    use numpy::npyffi::{PY_ARRAY_API, npy_intp};
+    use numpy::{Element, PyArrayDescrMethods};
+    let rows = npy_intp::try_from(n).map_err(|_| value(format!("{n} rows")))?;
+    let mut dims: [npy_intp; 2] = if batch { [rows, 3] } else { [3, 0] };
+    let ndim = if batch { 2 } else { 1 };
+    // SAFETY: `dims` holds `ndim` dimensions; the descriptor reference is stolen by numpy,
+    // as `into_dtype_ptr` provides; the result is a new reference or null with the error set.
+    unsafe {
+        let ptr = PY_ARRAY_API.PyArray_Zeros(
+            py,
+            ndim,
+            dims.as_mut_ptr(),
+            f64::get_dtype(py).into_dtype_ptr(),
+            0,
+        );
+        Ok(Bound::from_owned_ptr_or_err(py, ptr)?.cast_into_unchecked())
+    }
 }
 
 /// Exactly one 3-vector.

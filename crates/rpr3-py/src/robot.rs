@@ -635,7 +635,7 @@ impl PyRobot {
                 // The rows read in place (C-contiguous float64: no copy) and the output
                 // written in place, the GIL released while the core's batch runs (on all
                 // cores from 512 rows; serially below, where rayon's overhead dominates).
-                let (xs, vs, fs) = (x.rows(), v.rows(), f.rows());
+                let (xs, vs, fs) = (x.rows()?, v.rows()?, f.rows()?);
                 rows_into(py, n, x.batch, |out| {
                     py.detach(|| robot.forward_dynamics_batch(&xs, &vs, &fs, &w, out))
                         .map_err(|e| kin_at(e.error, x.batch.then_some(e.index)))
@@ -648,7 +648,7 @@ impl PyRobot {
                     ));
                 }
                 let stab = core::Baumgarte::default();
-                let (xs, vs, fs) = (x.rows(), v.rows(), f.rows());
+                let (xs, vs, fs) = (x.rows()?, v.rows()?, f.rows()?);
                 let mut acc = Vec::with_capacity(n);
                 let mut reactions = [core::Vec2::zeros(); 3];
                 for k in 0..n {
