@@ -350,7 +350,6 @@ impl Robot {
     ) -> MotionSummary {
         let q = l.length.to_array();
         let [ux, uy] = l.direction.map(|x| x.to_array());
-        let wq2 = l.length_row_phi.to_array();
         let qd = l.length_rate.to_array();
         MotionSummary {
             lengths: Vec3::new(q[0], q[1], q[2]),
@@ -359,7 +358,7 @@ impl Robot {
             reactions: self.reactions_lanes(l, velocity[2], acceleration, force),
             kinetic_energy: self.kinetic_energy_lanes(l, velocity),
             potential_energy: self.potential_energy_lanes(l, pose),
-            det_jacobian: Mat3::from_fn(|i, k| [ux[i], uy[i], wq2[i]][k]).determinant(),
+            det_jacobian: l.jacobian().determinant(),
         }
     }
 
@@ -443,7 +442,7 @@ impl Robot {
 
     /// [`Self::kinetic_energy`] from the legs' lanes.
     #[inline(always)]
-    fn kinetic_energy_lanes(&self, l: &LegLanes, v: &Vec3) -> f64 {
+    pub(crate) fn kinetic_energy_lanes(&self, l: &LegLanes, v: &Vec3) -> f64 {
         let p = self.platform_inertia();
         let c = &self.lane_constants().legs;
         let (thd, qd) = (l.angle_rate, l.length_rate);
@@ -469,7 +468,7 @@ impl Robot {
 
     /// [`Self::potential_energy`] from the legs' lanes.
     #[inline(always)]
-    fn potential_energy_lanes(&self, l: &LegLanes, pose: &Pose) -> f64 {
+    pub(crate) fn potential_energy_lanes(&self, l: &LegLanes, pose: &Pose) -> f64 {
         if !self.has_gravity() {
             return 0.0;
         }
@@ -598,7 +597,7 @@ impl Robot {
     /// The reactions from the legs' lanes: `λ_i = ρ_q·u_i + (ρ_θ/q_i)·n_i` with
     /// `ρ = (0, τ_i) − (B_i ξ̈_i + C_i ξ̇_i − Q_i)`.
     #[inline(always)]
-    fn reactions_lanes(
+    pub(crate) fn reactions_lanes(
         &self,
         l: &LegLanes,
         phid: f64,

@@ -358,6 +358,16 @@ impl LegLanes {
         ]
     }
 
+    /// `J_A` (rows `w_q,i = (u_i, u_i·perp(r_i))`), as [`State::jacobian`].
+    #[inline(always)]
+    pub(crate) fn jacobian(&self) -> Mat3 {
+        let [ux, uy] = self.direction.map(|l| l.to_array());
+        let wq2 = self.length_row_phi.to_array();
+        Mat3::new(
+            ux[0], uy[0], wq2[0], ux[1], uy[1], wq2[1], ux[2], uy[2], wq2[2],
+        )
+    }
+
     /// The lanes of a stored [`State`] (the inverse of [`Self::state`]).
     #[inline(always)]
     pub(crate) fn of(s: &State) -> Self {
