@@ -191,8 +191,10 @@ pub struct Robot {
     home: Pose,
     /// Per-leg constants of the dynamics, derived once from `desc`.
     leg_constants: [LegConstants; 3],
-    /// The same constants and the anchors, one leg per lane.
-    lanes: LaneConstants,
+    /// The same constants and the anchors, one leg per lane. Boxed: [`Lanes`] are aligned to
+    /// 32 bytes, more than Python's allocator guarantees for the objects that hold a `Robot`
+    /// (16); the heap block is aligned by Rust's allocator and read with aligned loads.
+    lanes: Box<LaneConstants>,
     /// Whether gravity is non-zero (its terms are skipped otherwise).
     has_gravity: bool,
     /// Whether any friction coefficient is non-zero.
@@ -415,7 +417,11 @@ impl Robot {
             platform_radius,
             home,
             leg_constants,
-            lanes: LaneConstants::new(&leg_constants, &desc.base, &desc.platform),
+            lanes: Box::new(LaneConstants::new(
+                &leg_constants,
+                &desc.base,
+                &desc.platform,
+            )),
             has_gravity: desc.gravity != Vec2::zeros(),
             has_damping,
             desc,
@@ -611,6 +617,27 @@ pub(crate) mod test_designs {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A `Robot` lives inside Python objects (the bindings' classes, the controllers), whose
+    /// allocator aligns to 16 bytes: it must not ask for more (its lanes are boxed), nor must
+    /// the public per-state values; the boxed lanes are the legs' constants.
+    #[test]
+    fn a_robot_needs_no_more_alignment_than_python_gives() {
+        assert!(std::mem::align_of::<Robot>() <= 16);
+        assert!(std::mem::align_of::<crate::State>() <= 16);
+        let r = Robot::reference();
+        let k = r.lane_constants();
+        assert_eq!(
+            k as *const LaneConstants as usize % std::mem::align_of::<Lanes>(),
+            0
+        );
+        let (legs, base) = (k.legs.a.to_array(), k.base[0].to_array());
+        for i in 0..3 {
+            assert_eq!(legs[i], r.leg_constants()[i].a);
+            assert_eq!(base[i], r.base()[i].x);
+        }
+        assert_eq!((legs[3], base[3]), (legs[2], base[2]));
+    }
 
     #[test]
     fn reference_home_and_scales() {
