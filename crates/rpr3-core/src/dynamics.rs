@@ -226,6 +226,27 @@ impl Robot {
         ]
     }
 
+    /// [`Self::leg_residual_with`] of the three legs at their lanes' state, for leg
+    /// accelerations `xi_dd` (`(θ̈, q̈)` lanes).
+    #[inline(always)]
+    fn lanes_residual<const GRAVITY: bool, const DAMPING: bool>(
+        &self,
+        l: &LegLanes,
+        xi_dd: [Lanes; 2],
+        phid: f64,
+    ) -> [Lanes; 2] {
+        let c = &self.lane_constants().legs;
+        let rates = [l.angle_rate, l.length_rate];
+        self.leg_residual_with::<GRAVITY, DAMPING, Lanes>(
+            c,
+            l.length,
+            l.direction,
+            rates,
+            xi_dd,
+            phid,
+        )
+    }
+
     /// The minimal-coordinate dynamics `M(x)·ẍ + h(x, ẋ, w) = J_Aᵀ·τ` at one state:
     /// `M = B_E + Σ W_iᵀ B_i W_i` with `W_i = ∂(θ_i, q_i)/∂x`, and
     /// `h = Σ W_iᵀ (B_i·Ẇ_i ẋ + C_i·ξ̇_i − Q_i) − Q_E`. No direct kinematics; no allocation.
@@ -293,15 +314,7 @@ impl Robot {
             p.inertia + sum3(it2 * wt2 + mq2 * wq2),
         ];
         // J_Aᵀτ − h = Q_E + Σ_i (τ_i w_q,i − W_iᵀ(B_i·Ẇ_i ẋ + C_i·ξ̇_i − Q_i)).
-        let rates = [l.angle_rate, l.length_rate];
-        let rho = self.leg_residual_with::<GRAVITY, DAMPING, Lanes>(
-            c,
-            q,
-            l.direction,
-            rates,
-            l.acceleration_bias,
-            phid,
-        );
+        let rho = self.lanes_residual::<GRAVITY, DAMPING>(l, l.acceleration_bias, phid);
         let f = lanes(|i| force[i]) - rho[1];
         let mut torque = f * wq2 - rho[0] * wt2;
         if DAMPING {
@@ -615,17 +628,7 @@ impl Robot {
         acceleration: &Vec3,
         force: &Vec3,
     ) -> [Vec2; 3] {
-        let c = &self.lane_constants().legs;
-        let xi_dd = l.accelerations(acceleration);
-        let rates = [l.angle_rate, l.length_rate];
-        let rho = self.leg_residual_with::<GRAVITY, DAMPING, Lanes>(
-            c,
-            l.length,
-            l.direction,
-            rates,
-            xi_dd,
-            phid,
-        );
+        let rho = self.lanes_residual::<GRAVITY, DAMPING>(l, l.accelerations(acceleration), phid);
         let along = lanes(|i| force[i]) - rho[1];
         let across = -rho[0] / l.length;
         let [ux, uy] = l.direction;
