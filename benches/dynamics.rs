@@ -1,6 +1,9 @@
 //! Criterion benchmarks of the dynamics (issue 3 targets in BENCHMARKS.md).
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use rpr3_core::{Baumgarte, ForceError, Form, Pose, Robot, SimulationSettings, Vec3, simulate};
+use rpr3_core::{
+    Baumgarte, ForceError, Form, Pose, Robot, SimulationSettings, Trajectory, Vec3, simulate,
+    simulate_into,
+};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -111,6 +114,23 @@ fn integration(c: &mut Criterion) {
                     &s,
                 )
                 .unwrap()
+            })
+        });
+        // The same run written into one trajectory kept across iterations (simulate_into):
+        // without the allocator's fresh pages for every run.
+        let mut kept = Trajectory::default();
+        g.bench_function(format!("{name}_free_reused"), |b| {
+            b.iter(|| {
+                simulate_into(
+                    &r,
+                    black_box(&r.home_pose()),
+                    &Vec3::new(0.5, 0.0, 0.02),
+                    free,
+                    &s,
+                    &mut kept,
+                )
+                .unwrap();
+                black_box(kept.len())
             })
         });
         g.bench_function(format!("{name}_free"), |b| {

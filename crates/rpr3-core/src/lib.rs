@@ -85,7 +85,7 @@ pub use robot::{
 };
 pub use simulate::{
     ForceError, ForceLaw, ForceSampling, Form, Method, SimulationError, SimulationFailure,
-    SimulationSettings, Trajectory, simulate,
+    SimulationSettings, Trajectory, simulate, simulate_into,
 };
 pub use singularity::{Conic, LocusGrid, SingularityCurve, SingularityLocus, singular_values3};
 pub use state::{JointState, LegState, State};

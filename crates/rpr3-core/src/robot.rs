@@ -522,6 +522,7 @@ impl Robot {
     }
 
     /// The first leg outside its stroke, if any: `Err(StrokeViolation)` naming the leg.
+    #[inline]
     pub fn check_strokes(&self, q: &Vec3) -> Result<(), StrokeViolation> {
         for leg in 0..3 {
             let s = self.desc.strokes[leg];

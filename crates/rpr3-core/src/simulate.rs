@@ -159,24 +159,28 @@ impl std::fmt::Debug for Trajectory {
 }
 
 impl Trajectory {
-    fn with_capacity(n: usize) -> Self {
-        Self {
-            t: Vec::with_capacity(n),
-            pose: Vec::with_capacity(n),
-            velocity: Vec::with_capacity(n),
-            acceleration: Vec::with_capacity(n),
-            leg_lengths: Vec::with_capacity(n),
-            leg_rates: Vec::with_capacity(n),
-            base_angles: Vec::with_capacity(n),
-            platform_angles: Vec::with_capacity(n),
-            force: Vec::with_capacity(n),
-            reactions: Vec::with_capacity(n),
-            kinetic_energy: Vec::with_capacity(n),
-            potential_energy: Vec::with_capacity(n),
-            det_jacobian: Vec::with_capacity(n),
-            closure_residual: Vec::with_capacity(n),
-            stats: AdaptiveStats::default(),
+    /// Empty every signal, keeping the storage, and make room for `n` samples: a trajectory
+    /// given to [`simulate_into`] again is written without a new allocation.
+    fn clear_for(&mut self, n: usize) {
+        fn reuse<T>(v: &mut Vec<T>, n: usize) {
+            v.clear();
+            v.reserve(n);
         }
+        reuse(&mut self.t, n);
+        reuse(&mut self.pose, n);
+        reuse(&mut self.velocity, n);
+        reuse(&mut self.acceleration, n);
+        reuse(&mut self.leg_lengths, n);
+        reuse(&mut self.leg_rates, n);
+        reuse(&mut self.base_angles, n);
+        reuse(&mut self.platform_angles, n);
+        reuse(&mut self.force, n);
+        reuse(&mut self.reactions, n);
+        reuse(&mut self.kinetic_energy, n);
+        reuse(&mut self.potential_energy, n);
+        reuse(&mut self.det_jacobian, n);
+        reuse(&mut self.closure_residual, n);
+        self.stats = AdaptiveStats::default();
     }
     /// Number of samples.
     pub fn len(&self) -> usize {
@@ -310,6 +314,8 @@ trait Model<const N: usize> {
         tau: &Vec3,
     ) -> Result<Sample, KinematicsError>;
     fn post_step(&self, y: SVector<f64, N>) -> SVector<f64, N>;
+    /// The robot simulated.
+    fn robot(&self) -> &Robot;
 }
 
 struct MinimalModel<'a> {
@@ -339,6 +345,7 @@ impl Model<6> for MinimalModel<'_> {
             l,
         ))
     }
+    #[inline(always)]
     fn sample(
         &self,
         y: &SVector<f64, 6>,
@@ -364,6 +371,9 @@ impl Model<6> for MinimalModel<'_> {
     }
     fn post_step(&self, y: SVector<f64, 6>) -> SVector<f64, 6> {
         y
+    }
+    fn robot(&self) -> &Robot {
+        self.robot
     }
 }
 
@@ -501,6 +511,9 @@ impl Model<18> for JointModel<'_> {
         }
         y
     }
+    fn robot(&self) -> &Robot {
+        self.robot
+    }
 }
 
 fn finite<const N: usize>(y: &SVector<f64, N>) -> bool {
@@ -529,7 +542,7 @@ pub fn simulate(
     force: impl ForceLaw,
     settings: &SimulationSettings,
 ) -> Result<Trajectory, Box<SimulationFailure>> {
-    simulate_observed(robot, pose0, velocity0, force, settings, &mut |_| Ok(()))
+    into_new(|tr| simulate_with(robot, pose0, velocity0, force, settings, tr, |_| Ok(())))
 }
 
 /// [`simulate`], calling `observer` with the trajectory so far after every recorded sample
@@ -550,18 +563,69 @@ pub fn simulate_observed(
     robot: &Robot,
     pose0: &Pose,
     velocity0: &Vec3,
-    mut force: impl ForceLaw,
+    force: impl ForceLaw,
     settings: &SimulationSettings,
     observer: &mut dyn FnMut(&Trajectory) -> Result<(), String>,
 ) -> Result<Trajectory, Box<SimulationFailure>> {
-    let fail = |error: SimulationError| {
-        Box::new(SimulationFailure {
-            error,
-            trajectory: Trajectory::default(),
-        })
-    };
-    let bad = |setting: &'static str, reason: String| {
-        fail(SimulationError::InvalidSettings { setting, reason })
+    into_new(|tr| simulate_with(robot, pose0, velocity0, force, settings, tr, observer))
+}
+
+/// [`simulate`] into a trajectory the caller keeps: its storage is reused (cleared, then
+/// written), so a study that runs many simulations allocates once. On failure the error is
+/// returned and `trajectory` holds every sample recorded before it (what
+/// [`SimulationFailure::trajectory`] holds for [`simulate`]).
+///
+/// ```
+/// use rpr3_core::{ForceError, Robot, SimulationSettings, Trajectory, Vec3, simulate_into};
+/// let robot = Robot::reference();
+/// let settings = SimulationSettings { duration: 0.2, ..Default::default() };
+/// let free = |_t: f64, _x: &Vec3, _v: &Vec3| Ok::<_, ForceError>(Vec3::zeros());
+/// let mut tr = Trajectory::default();
+/// for speed in [0.5, 1.0, 2.0] {
+///     simulate_into(&robot, &robot.home_pose(), &Vec3::new(speed, 0.0, 0.0), free, &settings, &mut tr)?;
+///     assert_eq!(tr.len(), 201);
+/// }
+/// # Ok::<(), rpr3_core::simulate::SimulationError>(())
+/// ```
+pub fn simulate_into(
+    robot: &Robot,
+    pose0: &Pose,
+    velocity0: &Vec3,
+    force: impl ForceLaw,
+    settings: &SimulationSettings,
+    trajectory: &mut Trajectory,
+) -> Result<(), SimulationError> {
+    simulate_with(robot, pose0, velocity0, force, settings, trajectory, |_| {
+        Ok(())
+    })
+}
+
+/// Run `f` on a new trajectory: the trajectory, or the error with the samples before it.
+fn into_new(
+    f: impl FnOnce(&mut Trajectory) -> Result<(), SimulationError>,
+) -> Result<Trajectory, Box<SimulationFailure>> {
+    let mut trajectory = Trajectory::default();
+    match f(&mut trajectory) {
+        Ok(()) => Ok(trajectory),
+        Err(error) => Err(Box::new(SimulationFailure { error, trajectory })),
+    }
+}
+
+/// The one simulation loop's entry: settings checked, the form chosen, the run written into
+/// `traj` (cleared first), `observer` called after every sample.
+fn simulate_with(
+    robot: &Robot,
+    pose0: &Pose,
+    velocity0: &Vec3,
+    mut force: impl ForceLaw,
+    settings: &SimulationSettings,
+    traj: &mut Trajectory,
+    mut observer: impl FnMut(&Trajectory) -> Result<(), String>,
+) -> Result<(), SimulationError> {
+    traj.clear_for(0);
+    let bad = |setting: &'static str, reason: String| SimulationError::InvalidSettings {
+        setting,
+        reason,
     };
     if !(settings.dt.is_finite() && settings.dt > 0.0) {
         return Err(bad(
@@ -618,7 +682,7 @@ pub fn simulate_observed(
     }
     let js = robot
         .joint_state(pose0, velocity0)
-        .map_err(|e| fail(SimulationError::InitialState(e)))?;
+        .map_err(SimulationError::InitialState)?;
     match settings.form {
         Form::Minimal => {
             let y0 = SVector::<f64, 6>::new(
@@ -630,7 +694,6 @@ pub fn simulate_observed(
                 velocity0[2],
             );
             run(
-                robot,
                 &MinimalModel {
                     robot,
                     wrench: settings.wrench,
@@ -639,7 +702,8 @@ pub fn simulate_observed(
                 &mut force,
                 settings,
                 steps,
-                observer,
+                traj,
+                &mut observer,
             )
         }
         Form::Kkt | Form::Quasi => {
@@ -661,30 +725,27 @@ pub fn simulate_observed(
                 stab: settings.baumgarte,
                 projection: settings.projection,
             };
-            run(robot, &model, y0, &mut force, settings, steps, observer)
+            run(&model, y0, &mut force, settings, steps, traj, &mut observer)
         }
     }
 }
 
 fn run<const N: usize, M: Model<N>>(
-    robot: &Robot,
     model: &M,
     y0: SVector<f64, N>,
     force: &mut impl ForceLaw,
     settings: &SimulationSettings,
     steps: usize,
-    observer: &mut dyn FnMut(&Trajectory) -> Result<(), String>,
-) -> Result<Trajectory, Box<SimulationFailure>> {
-    let mut traj = Trajectory::with_capacity(steps + 1);
+    traj: &mut Trajectory,
+    observer: &mut impl FnMut(&Trajectory) -> Result<(), String>,
+) -> Result<(), SimulationError> {
+    traj.clear_for(steps + 1);
     let mut y = y0;
     let mut h_adapt = settings.dt;
     let hold = settings.force_sampling == ForceSampling::ZeroOrderHold;
     macro_rules! stop {
         ($e:expr) => {
-            return Err(Box::new(SimulationFailure {
-                error: $e,
-                trajectory: traj,
-            }))
+            return Err($e)
         };
     }
     for k in 0..=steps {
@@ -723,7 +784,7 @@ fn run<const N: usize, M: Model<N>>(
             Err(e) => stop!(SimulationError::Dynamics { t, error: e }),
         };
         if settings.enforce_strokes {
-            if let Err(v) = robot.check_strokes(&s.q) {
+            if let Err(v) = model.robot().check_strokes(&s.q) {
                 stop!(SimulationError::OutsideStroke {
                     t,
                     leg: v.leg,
@@ -748,7 +809,11 @@ fn run<const N: usize, M: Model<N>>(
         traj.acceleration.push(s.acceleration);
         traj.leg_lengths.push(s.q);
         traj.leg_rates.push(s.qd);
-        traj.base_angles.push(s.theta.map(wrap_angle));
+        traj.base_angles.push(Vec3::new(
+            wrap_angle(s.theta[0]),
+            wrap_angle(s.theta[1]),
+            wrap_angle(s.theta[2]),
+        ));
         traj.platform_angles
             .push(Vec3::from_fn(|i, _| wrap_angle(s.theta[i] - s.pose[2])));
         traj.force.push(tau);
@@ -757,7 +822,7 @@ fn run<const N: usize, M: Model<N>>(
         traj.potential_energy.push(pe);
         traj.det_jacobian.push(det);
         traj.closure_residual.push(s.closure);
-        if let Err(message) = observer(&traj) {
+        if let Err(message) = observer(traj) {
             stop!(SimulationError::Observer { t, message });
         }
         if k == steps {
@@ -811,7 +876,7 @@ fn run<const N: usize, M: Model<N>>(
             }),
         };
     }
-    Ok(traj)
+    Ok(())
 }
 
 #[cfg(test)]
@@ -944,6 +1009,75 @@ mod tests {
             ..s
         };
         assert!(simulate(&r, &r.home_pose(), &Vec3::zeros(), push, &off).is_ok());
+    }
+
+    /// Every signal of two trajectories, bit for bit.
+    fn same_bits(a: &Trajectory, b: &Trajectory) -> bool {
+        let flat = |t: &Trajectory| -> Vec<u64> {
+            let mut v: Vec<f64> = t.t.clone();
+            for k in 0..t.len() {
+                for m in [
+                    &t.pose[k],
+                    &t.velocity[k],
+                    &t.acceleration[k],
+                    &t.leg_lengths[k],
+                    &t.leg_rates[k],
+                    &t.base_angles[k],
+                    &t.platform_angles[k],
+                    &t.force[k],
+                ] {
+                    v.extend(m.iter());
+                }
+                v.extend(t.reactions[k].iter().flat_map(|r| r.iter()));
+                v.extend([
+                    t.kinetic_energy[k],
+                    t.potential_energy[k],
+                    t.det_jacobian[k],
+                    t.closure_residual[k],
+                ]);
+            }
+            v.into_iter().map(f64::to_bits).collect()
+        };
+        a.len() == b.len() && a.stats == b.stats && flat(a) == flat(b)
+    }
+
+    #[test]
+    fn a_reused_trajectory_is_the_fresh_one_without_a_new_allocation() {
+        let r = Robot::reference();
+        let s = SimulationSettings {
+            duration: 1.0,
+            ..Default::default()
+        };
+        let push =
+            |_t: f64, _x: &Pose, _v: &Vec3| Ok::<_, ForceError>(Vec3::new(50.0, -20.0, -20.0));
+        let v0 = Vec3::new(1.0, -0.5, 0.1);
+        let mut tr = Trajectory::default();
+        // A failed run first: the samples before the failure, as `simulate` gives them.
+        let long = SimulationSettings {
+            duration: 10.0,
+            ..s
+        };
+        let err = simulate_into(&r, &r.home_pose(), &Vec3::zeros(), push, &long, &mut tr);
+        let fresh = simulate(&r, &r.home_pose(), &Vec3::zeros(), push, &long).unwrap_err();
+        assert_eq!(err, Err(fresh.error));
+        assert!(tr.len() > 10 && same_bits(&tr, &fresh.trajectory));
+        // Then full runs of every form into the same storage: the fresh result, bit for bit.
+        let capacity = tr.t.capacity();
+        let first = tr.pose.as_ptr();
+        for form in [Form::Minimal, Form::Kkt, Form::Quasi] {
+            let s = SimulationSettings { form, ..s };
+            simulate_into(&r, &r.home_pose(), &v0, zero, &s, &mut tr).unwrap();
+            let fresh = simulate(&r, &r.home_pose(), &v0, zero, &s).unwrap();
+            assert!(same_bits(&tr, &fresh), "{form:?}");
+            assert_eq!(tr.len(), 1001);
+        }
+        // 1001 samples fit in what the failed 10 s run reserved: nothing was reallocated.
+        assert!(capacity >= 10_001);
+        assert_eq!((tr.t.capacity(), tr.pose.as_ptr()), (capacity, first));
+        // An invalid setting leaves an empty trajectory, not the last run's samples.
+        let bad = SimulationSettings { dt: -1.0, ..s };
+        assert!(simulate_into(&r, &r.home_pose(), &v0, zero, &bad, &mut tr).is_err());
+        assert!(tr.is_empty());
     }
 
     #[test]
