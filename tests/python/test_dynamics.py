@@ -151,6 +151,33 @@ def test_open_loop_samples_are_held(robot):
     np.testing.assert_array_equal(const.force[-1], [1, 1, 1])
 
 
+def test_runs_reusing_a_dropped_trajectory_are_the_fresh_runs(robot):
+    """A run after a dropped trajectory (its storage reused) gives the same bits as the first,
+    and a trajectory still held is never touched by later runs."""
+    import gc
+
+    def run(v0, duration):
+        return rpr3.simulate(robot, robot.home_pose, v0, None, duration=duration)
+
+    def signals(tr):
+        names = ["t", "pose", "velocity", "acceleration", "leg_lengths", "base_angles"]
+        names += ["platform_angles", "force", "reactions", "kinetic_energy", "det_jacobian"]
+        return {n: np.array(getattr(tr, n), copy=True) for n in names}
+
+    held = run([1.0, 0.0, 0.1], 0.5)
+    kept = signals(held)
+    first = signals(run([0.5, -0.2, 0.05], 1.0))  # its storage is free again at once
+    gc.collect()
+    for v0, duration in [([0.5, -0.2, 0.05], 1.0), ([2.0, 1.0, -0.1], 0.3)]:
+        again = signals(run(v0, duration))
+        if duration == 1.0:
+            for n, a in first.items():
+                np.testing.assert_array_equal(again[n], a, err_msg=n)
+        assert len(again["t"]) == round(duration / 1e-3) + 1
+    for n, a in kept.items():
+        np.testing.assert_array_equal(getattr(held, n), a, err_msg=n)
+
+
 def test_leaving_the_stroke_raises_with_the_partial_trajectory(robot):
     with pytest.raises(rpr3.WorkspaceError, match=r"left its stroke") as e:
         rpr3.simulate(robot, robot.home_pose, [0, 0, 0], [50.0, -20.0, -20.0], duration=10.0)

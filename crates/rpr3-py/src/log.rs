@@ -841,7 +841,13 @@ pub(crate) fn simulate_logged(
     settings: &core::SimulationSettings,
 ) -> Result<core::Trajectory, Box<core::SimulationFailure>> {
     match logger {
-        None => core::simulate(robot, pose0, velocity0, force, settings),
+        None => {
+            let mut trajectory = crate::simulate::spare_trajectory();
+            match core::simulate_into(robot, pose0, velocity0, force, settings, &mut trajectory) {
+                Ok(()) => Ok(trajectory),
+                Err(error) => Err(Box::new(core::SimulationFailure { error, trajectory })),
+            }
+        }
         Some(l) => {
             core::simulate::simulate_observed(robot, pose0, velocity0, force, settings, &mut |tr| {
                 l.observe(tr).map_err(|e| {

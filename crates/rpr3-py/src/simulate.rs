@@ -26,6 +26,38 @@ pub struct PyTrajectory {
     pub inner: core::Trajectory,
 }
 
+/// The storage of the last dropped trajectory (of at most [`SPARE_MAX_SAMPLES`]), kept for the
+/// next run without a log: glibc returns a freed run's pages to the system, and a new run of
+/// 20 000 samples then pays about 1 300 page faults (1.8 ms of a 14 ms run, measured). The
+/// trajectories users hold are never touched: only the storage of one Python has freed.
+static SPARE: std::sync::Mutex<Option<core::Trajectory>> = std::sync::Mutex::new(None);
+
+/// The largest storage kept in [`SPARE`]: 2¹⁷ samples (about 40 MB).
+const SPARE_MAX_SAMPLES: usize = 1 << 17;
+
+impl Drop for PyTrajectory {
+    fn drop(&mut self) {
+        let capacity = self.inner.t.capacity();
+        if capacity > SPARE_MAX_SAMPLES {
+            return;
+        }
+        if let Ok(mut spare) = SPARE.try_lock() {
+            if spare.as_ref().is_none_or(|s| s.t.capacity() < capacity) {
+                *spare = Some(std::mem::take(&mut self.inner));
+            }
+        }
+    }
+}
+
+/// A trajectory to simulate into: the spare storage if there is one.
+pub(crate) fn spare_trajectory() -> core::Trajectory {
+    SPARE
+        .try_lock()
+        .ok()
+        .and_then(|mut s| s.take())
+        .unwrap_or_default()
+}
+
 #[pymethods]
 impl PyTrajectory {
     /// Time (N,).
