@@ -106,10 +106,24 @@ impl Robot {
         velocity: &Vec3,
         inputs: [(&'static str, &Vec3); N],
     ) -> Result<State, KinematicsError> {
+        Ok(self
+            .checked_lanes_with(pose, velocity, inputs)?
+            .state(pose, velocity))
+    }
+
+    /// [`Self::checked_state`] as the legs' lanes (for the entry points that never store the
+    /// legs).
+    #[inline(always)]
+    fn checked_lanes_with<const N: usize>(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+        inputs: [(&'static str, &Vec3); N],
+    ) -> Result<LegLanes, KinematicsError> {
         for (argument, v) in inputs {
             check_finite(argument, v)?;
         }
-        self.state(pose, velocity)
+        self.checked_lanes(pose, velocity)
     }
 
     /// Leg `i`'s inertia matrix `B_i(q) = [[a + m2 q² − m2 d2 q, 0], [0, m2]]` over `(θ_i, q_i)`,
@@ -296,23 +310,10 @@ impl Robot {
         wrench: &Vec3,
     ) -> ([f64; 6], Vec3) {
         let c = &self.lane_constants().legs;
-        let q = l.length;
-        let i_theta = angle_inertia(c, q);
         let [wt0, wt1, wt2] = l.angle_row;
         let [wq0, wq1] = l.direction;
         let wq2 = l.length_row_phi;
-        let (it0, it1, it2) = (i_theta * wt0, i_theta * wt1, i_theta * wt2);
-        let (mq0, mq1, mq2) = (c.m2 * wq0, c.m2 * wq1, c.m2 * wq2);
-        let p = self.platform_inertia();
-        // M = B_E + Σ_i (I_θ,i w_θ,i w_θ,iᵀ + m2,i w_q,i w_q,iᵀ).
-        let m = [
-            p.mass + sum3(it0 * wt0 + mq0 * wq0),
-            sum3(it0 * wt1 + mq0 * wq1),
-            sum3(it0 * wt2 + mq0 * wq2),
-            p.mass + sum3(it1 * wt1 + mq1 * wq1),
-            sum3(it1 * wt2 + mq1 * wq2),
-            p.inertia + sum3(it2 * wt2 + mq2 * wq2),
-        ];
+        let m = self.mass_lanes(l);
         // J_Aᵀτ − h = Q_E + Σ_i (τ_i w_q,i − W_iᵀ(B_i·Ẇ_i ẋ + C_i·ξ̇_i − Q_i)).
         let rho = self.lanes_residual::<GRAVITY, DAMPING>(l, l.acceleration_bias, phid);
         let f = lanes(|i| force[i]) - rho[1];
@@ -329,6 +330,29 @@ impl Robot {
         (m, rhs)
     }
 
+    /// `M = B_E + Σ_i (I_θ,i w_θ,i w_θ,iᵀ + m2,i w_q,i w_q,iᵀ)` from the legs' lanes (its upper
+    /// triangle `m00, m01, m02, m11, m12, m22`): the part of [`Self::minimal_terms`] that
+    /// depends on the pose only.
+    #[inline(always)]
+    fn mass_lanes(&self, l: &LegLanes) -> [f64; 6] {
+        let c = &self.lane_constants().legs;
+        let i_theta = angle_inertia(c, l.length);
+        let [wt0, wt1, wt2] = l.angle_row;
+        let [wq0, wq1] = l.direction;
+        let wq2 = l.length_row_phi;
+        let (it0, it1, it2) = (i_theta * wt0, i_theta * wt1, i_theta * wt2);
+        let (mq0, mq1, mq2) = (c.m2 * wq0, c.m2 * wq1, c.m2 * wq2);
+        let p = self.platform_inertia();
+        [
+            p.mass + sum3(it0 * wt0 + mq0 * wq0),
+            sum3(it0 * wt1 + mq0 * wq1),
+            sum3(it0 * wt2 + mq0 * wq2),
+            p.mass + sum3(it1 * wt1 + mq1 * wq1),
+            sum3(it1 * wt2 + mq1 * wq2),
+            p.inertia + sum3(it2 * wt2 + mq2 * wq2),
+        ]
+    }
+
     /// The quantities a simulation records at a state `(x, ẋ, ẍ)` under forces `τ` (see
     /// [`MotionSummary`]), from one pass over the legs; the same values as
     /// [`Self::reaction_forces`], [`Self::kinetic_energy`], [`Self::potential_energy`] and
@@ -341,8 +365,8 @@ impl Robot {
         force: &Vec3,
     ) -> Result<MotionSummary, KinematicsError> {
         let inputs = [("acceleration", acceleration), ("force", force)];
-        let s = self.checked_state(pose, velocity, inputs)?;
-        Ok(self.motion_summary_at(&s, acceleration, force))
+        let l = self.checked_lanes_with(pose, velocity, inputs)?;
+        Ok(self.motion_summary_lanes(&l, pose, velocity, acceleration, force))
     }
 
     /// [`Self::motion_summary`] at a computed [`State`].
@@ -378,9 +402,9 @@ impl Robot {
     /// The mass matrix `M(x)` of the minimal form (positive definite everywhere, also on the
     /// singular loci).
     pub fn mass_matrix(&self, pose: &Pose) -> Result<Mat3, KinematicsError> {
-        let m = self
-            .minimal_dynamics_at(&self.state(pose, &Vec3::zeros())?, &Vec3::zeros())
-            .mass;
+        let l = self.checked_lanes(pose, &Vec3::zeros())?;
+        let [m00, m01, m02, m11, m12, m22] = self.mass_lanes(&l);
+        let m = Mat3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22);
         check_result("mass matrix", m.iter())?;
         Ok(m)
     }
@@ -442,7 +466,7 @@ impl Robot {
 
     /// Kinetic energy `T = ½ẋᵀB_Eẋ + Σ ½ξ̇_iᵀB_iξ̇_i` (from the leg rates, not from `M`).
     pub fn kinetic_energy(&self, pose: &Pose, velocity: &Vec3) -> Result<f64, KinematicsError> {
-        let t = self.kinetic_energy_at(&self.state(pose, velocity)?);
+        let t = self.kinetic_energy_lanes(&self.checked_lanes(pose, velocity)?, velocity);
         check_result("kinetic energy", [t].iter())?;
         Ok(t)
     }
@@ -467,7 +491,7 @@ impl Robot {
     /// cylinder's centre at `B_i + (d1/2)·u_i`, the piston's at `B_i + (q_i − d2/2)·u_i` and
     /// the platform's mass at its frame origin.
     pub fn potential_energy(&self, pose: &Pose) -> Result<f64, KinematicsError> {
-        let v = self.potential_energy_at(&self.state(pose, &Vec3::zeros())?);
+        let v = self.potential_energy_lanes(&self.checked_lanes(pose, &Vec3::zeros())?, pose);
         check_result("potential energy", [v].iter())?;
         Ok(v)
     }
@@ -597,8 +621,8 @@ impl Robot {
         force: &Vec3,
     ) -> Result<[Vec2; 3], KinematicsError> {
         let inputs = [("acceleration", acceleration), ("force", force)];
-        let s = self.checked_state(pose, velocity, inputs)?;
-        Ok(self.reaction_forces_at(&s, acceleration, force))
+        let l = self.checked_lanes_with(pose, velocity, inputs)?;
+        Ok(self.reactions_lanes(&l, velocity[2], acceleration, force))
     }
 
     /// [`Self::reaction_forces`] at a computed [`State`].
@@ -1207,6 +1231,8 @@ mod tests {
         for r in robots() {
             for (x, v, _) in states(&r) {
                 let m = r.mass_matrix(&x).unwrap();
+                // The pose-only route and the minimal form's, bit for bit.
+                assert_eq!(m, r.minimal_dynamics(&x, &v, &Vec3::zeros()).unwrap().mass);
                 let t = r.kinetic_energy(&x, &v).unwrap();
                 assert!((0.5 * v.dot(&(m * v)) - t).abs() < 1e-11 * t.max(1.0));
                 assert!((m - m.transpose()).norm() < 1e-12 * m.norm());
