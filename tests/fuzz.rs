@@ -378,3 +378,85 @@ fn named_regressions() {
 fn zz_report_call_count() {
     eprintln!("fuzz: {} core calls", CALLS.load(Ordering::Relaxed));
 }
+
+/// Every recorded signal of a trajectory.
+fn trajectory_values(t: &rpr3_core::Trajectory) -> Vec<f64> {
+    let mut v = t.t.clone();
+    for k in 0..t.len() {
+        for m in [
+            &t.pose[k],
+            &t.velocity[k],
+            &t.acceleration[k],
+            &t.leg_lengths[k],
+            &t.leg_rates[k],
+            &t.base_angles[k],
+            &t.platform_angles[k],
+            &t.force[k],
+        ] {
+            v.extend(m.iter());
+        }
+        v.extend(t.reactions[k].iter().flat_map(|r| r.iter()));
+        v.extend([
+            t.kinetic_energy[k],
+            t.potential_energy[k],
+            t.det_jacobian[k],
+            t.closure_residual[k],
+        ]);
+    }
+    v
+}
+
+proptest! {
+    // A quarter of the budget: each case is a short run (at most 500 steps) of two forms.
+    #![proptest_config(Config { cases: config().cases / 4, ..config() })]
+
+    /// `simulate` and `simulate_into` on extreme settings, states and forces: a finite
+    /// trajectory or a typed error (whose samples so far are finite too), the settings checked
+    /// before anything is allocated; a trajectory reused after any of these runs gives the
+    /// fresh run's values.
+    #[test]
+    fn simulation(
+        x in pose(),
+        v in vec3(5.0),
+        f in vec3(50.0),
+        duration in prop_oneof![3 => 0.0..0.05f64, 1 => proptest::sample::select(EXTREME.to_vec())],
+        dt in prop_oneof![3 => 1e-4..1e-2f64, 1 => proptest::sample::select(EXTREME.to_vec())],
+        kkt in any::<bool>(),
+    ) {
+        use rpr3_core::{ForceError, Form, SimulationSettings, Trajectory, simulate, simulate_into};
+        thread_local! {
+            static KEPT: std::cell::RefCell<Trajectory> = std::cell::RefCell::new(Trajectory::default());
+        }
+        let r = Robot::reference();
+        let s = SimulationSettings {
+            duration,
+            dt,
+            form: if kkt { Form::Kkt } else { Form::Minimal },
+            ..Default::default()
+        };
+        let law = |_t: f64, _x: &Pose, _v: &Vec3| Ok::<_, ForceError>(f);
+        let fresh = simulate(&r, &x, &v, law, &s);
+        CALLS.fetch_add(1, Ordering::Relaxed);
+        let fresh_values = match &fresh {
+            Ok(t) => trajectory_values(t),
+            Err(e) => trajectory_values(&e.trajectory),
+        };
+        finite("simulate", &fresh_values);
+        KEPT.with(|kept| {
+            let mut kept = kept.borrow_mut();
+            let reused = simulate_into(&r, &x, &v, law, &s, &mut kept);
+            CALLS.fetch_add(1, Ordering::Relaxed);
+            // The same error (compared as text: an error may carry the NaN it names).
+            assert_eq!(
+                format!("{:?}", reused.err()),
+                format!("{:?}", fresh.as_ref().err().map(|e| &e.error))
+            );
+            let values = trajectory_values(&kept);
+            assert!(
+                values.iter().zip(&fresh_values).all(|(a, b)| a.to_bits() == b.to_bits())
+                    && values.len() == fresh_values.len(),
+                "simulate_into differs from simulate"
+            );
+        });
+    }
+}
