@@ -542,7 +542,14 @@ pub fn simulate(
     force: impl ForceLaw,
     settings: &SimulationSettings,
 ) -> Result<Trajectory, Box<SimulationFailure>> {
-    into_new(|tr| simulate_with(robot, pose0, velocity0, force, settings, tr, |_| Ok(())))
+    simulate_reusing(
+        robot,
+        pose0,
+        velocity0,
+        force,
+        settings,
+        Trajectory::default(),
+    )
 }
 
 /// [`simulate`], calling `observer` with the trajectory so far after every recorded sample
@@ -567,7 +574,9 @@ pub fn simulate_observed(
     settings: &SimulationSettings,
     observer: &mut dyn FnMut(&Trajectory) -> Result<(), String>,
 ) -> Result<Trajectory, Box<SimulationFailure>> {
-    into_new(|tr| simulate_with(robot, pose0, velocity0, force, settings, tr, observer))
+    written_into(Trajectory::default(), |tr| {
+        simulate_with(robot, pose0, velocity0, force, settings, tr, observer)
+    })
 }
 
 /// [`simulate`] into a trajectory the caller keeps: its storage is reused (cleared, then
@@ -600,11 +609,38 @@ pub fn simulate_into(
     })
 }
 
-/// Run `f` on a new trajectory: the trajectory, or the error with the samples before it.
-fn into_new(
+/// [`simulate`] into the storage of `trajectory` (a run that has been read, given back): the
+/// owned form of [`simulate_into`], with [`simulate`]'s result. The bindings call it with the
+/// storage of a trajectory Python has freed.
+///
+/// ```
+/// use rpr3_core::{ForceError, Robot, SimulationSettings, Trajectory, Vec3};
+/// use rpr3_core::simulate::simulate_reusing;
+/// let robot = Robot::reference();
+/// let settings = SimulationSettings { duration: 0.1, ..Default::default() };
+/// let free = |_t: f64, _x: &Vec3, _v: &Vec3| Ok::<_, ForceError>(Vec3::zeros());
+/// let first = simulate_reusing(&robot, &robot.home_pose(), &Vec3::zeros(), free, &settings, Trajectory::default()).unwrap();
+/// let again = simulate_reusing(&robot, &robot.home_pose(), &Vec3::zeros(), free, &settings, first).unwrap();
+/// assert_eq!(again.len(), 101);
+/// ```
+pub fn simulate_reusing(
+    robot: &Robot,
+    pose0: &Pose,
+    velocity0: &Vec3,
+    force: impl ForceLaw,
+    settings: &SimulationSettings,
+    trajectory: Trajectory,
+) -> Result<Trajectory, Box<SimulationFailure>> {
+    written_into(trajectory, |tr| {
+        simulate_with(robot, pose0, velocity0, force, settings, tr, |_| Ok(()))
+    })
+}
+
+/// Run `f` on `trajectory`: the trajectory, or the error with the samples before it.
+fn written_into(
+    mut trajectory: Trajectory,
     f: impl FnOnce(&mut Trajectory) -> Result<(), SimulationError>,
 ) -> Result<Trajectory, Box<SimulationFailure>> {
-    let mut trajectory = Trajectory::default();
     match f(&mut trajectory) {
         Ok(()) => Ok(trajectory),
         Err(error) => Err(Box::new(SimulationFailure { error, trajectory })),

@@ -842,11 +842,8 @@ pub(crate) fn simulate_logged(
 ) -> Result<core::Trajectory, Box<core::SimulationFailure>> {
     match logger {
         None => {
-            let mut trajectory = crate::simulate::spare_trajectory();
-            match core::simulate_into(robot, pose0, velocity0, force, settings, &mut trajectory) {
-                Ok(()) => Ok(trajectory),
-                Err(error) => Err(Box::new(core::SimulationFailure { error, trajectory })),
-            }
+            let spare = crate::simulate::spare_trajectory();
+            core::simulate::simulate_reusing(robot, pose0, velocity0, force, settings, spare)
         }
         Some(l) => {
             core::simulate::simulate_observed(robot, pose0, velocity0, force, settings, &mut |tr| {
