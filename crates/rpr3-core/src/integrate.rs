@@ -60,19 +60,62 @@ pub struct AdaptiveStats {
     pub rejected: usize,
 }
 
+/// The right-hand side `ẏ = f(t, y)` the integrators evaluate: every closure
+/// `FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>` is one.
+///
+/// A type of its own whose [`Self::eval`] is `#[inline(always)]` has its evaluations
+/// inlined into the step, where a closure the compiler keeps out of line returns each
+/// derivative through memory (written element by element, read back as pairs: a stall on
+/// the chain of stages, measured in `BENCHMARKS.md`).
+///
+/// ```
+/// use nalgebra::SVector;
+/// use rpr3_core::integrate::{Rhs, rk4_step};
+/// struct Decay(f64);
+/// impl Rhs<1> for Decay {
+///     type Error = ();
+///     #[inline(always)]
+///     fn eval(&mut self, _t: f64, y: &SVector<f64, 1>) -> Result<SVector<f64, 1>, ()> {
+///         Ok(-self.0 * y)
+///     }
+/// }
+/// let (mut f, y0) = (Decay(2.0), SVector::<f64, 1>::new(1.0));
+/// let k1 = f.eval(0.0, &y0)?;
+/// let y = rk4_step(&mut f, 0.0, &y0, 1e-3, &k1)?;
+/// assert!((y[0] - (-2e-3f64).exp()).abs() < 1e-15);
+/// # Ok::<(), ()>(())
+/// ```
+pub trait Rhs<const N: usize> {
+    /// Why an evaluation failed.
+    type Error;
+    /// `f(t, y)`.
+    fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> Result<SVector<f64, N>, Self::Error>;
+}
+
+impl<const N: usize, E, F> Rhs<N> for F
+where
+    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+{
+    type Error = E;
+    #[inline(always)]
+    fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> Result<SVector<f64, N>, E> {
+        self(t, y)
+    }
+}
+
 /// One classical RK4 step from `(t, y)` with step `h`, given `k1 = f(t, y)` (callers that
 /// already evaluated it, e.g. to record the state's derivative, pass it in).
 #[inline]
 pub fn rk4_step<const N: usize, E>(
-    f: &mut impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+    f: &mut impl Rhs<N, Error = E>,
     t: f64,
     y: &SVector<f64, N>,
     h: f64,
     k1: &SVector<f64, N>,
 ) -> Result<SVector<f64, N>, E> {
-    let k2 = f(t + 0.5 * h, &(y + 0.5 * h * k1))?;
-    let k3 = f(t + 0.5 * h, &(y + 0.5 * h * k2))?;
-    let k4 = f(t + h, &(y + h * k3))?;
+    let k2 = f.eval(t + 0.5 * h, &(y + 0.5 * h * k1))?;
+    let k3 = f.eval(t + 0.5 * h, &(y + 0.5 * h * k2))?;
+    let k4 = f.eval(t + h, &(y + h * k3))?;
     Ok(y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
 }
 
@@ -127,7 +170,7 @@ const B4: [f64; 7] = [
 /// suggested one; `k1 = f(t0, y0)`.
 #[allow(clippy::too_many_arguments)]
 pub fn dopri5_advance<const N: usize, E>(
-    f: &mut impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+    f: &mut impl Rhs<N, Error = E>,
     t0: f64,
     y0: &SVector<f64, N>,
     t1: f64,
@@ -152,7 +195,9 @@ pub fn dopri5_advance<const N: usize, E>(
                     ys += (step * A[s][j]) * kj;
                 }
             }
-            k[s] = f(t + C[s] * step, &ys).map_err(IntegrationError::Rhs)?;
+            k[s] = f
+                .eval(t + C[s] * step, &ys)
+                .map_err(IntegrationError::Rhs)?;
         }
         let mut y5 = y;
         let mut y4 = y;

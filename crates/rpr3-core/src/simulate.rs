@@ -4,7 +4,7 @@
 use crate::dynamics::Baumgarte;
 use crate::error::KinematicsError;
 use crate::integrate::{
-    AdaptiveSettings, AdaptiveStats, IntegrationError, dopri5_advance, rk4_step,
+    AdaptiveSettings, AdaptiveStats, IntegrationError, Rhs, dopri5_advance, rk4_step,
 };
 use crate::math::{Mat, Pose, Vec2, Vec3, wrap_angle};
 use crate::robot::Robot;
@@ -278,6 +278,30 @@ pub struct SimulationFailure {
 enum RhsError {
     Dyn(KinematicsError),
     Force(ForceError),
+}
+
+/// The integrator's right-hand side within one step: the model's derivative under the force
+/// law's force at each stage, or under the force `held` at the step's start. Its own type
+/// rather than a closure so that the stages are inlined into the step (see [`Rhs`]).
+struct Stages<'a, M, F> {
+    model: &'a M,
+    force: &'a mut F,
+    held: Option<Vec3>,
+}
+
+impl<const N: usize, M: Model<N>, F: ForceLaw> Rhs<N> for Stages<'_, M, F> {
+    type Error = RhsError;
+    #[inline(always)]
+    fn eval(&mut self, t: f64, y: &SVector<f64, N>) -> Result<SVector<f64, N>, RhsError> {
+        let f = match self.held {
+            Some(tau) => tau,
+            None => {
+                let (x, v) = self.model.platform(y);
+                self.force.force(t, &x, &v).map_err(RhsError::Force)?
+            }
+        };
+        self.model.deriv(y, &f).map(|d| d.0).map_err(RhsError::Dyn)
+    }
 }
 
 /// One recorded sample's dynamic quantities.
@@ -870,14 +894,10 @@ fn run<const N: usize, M: Model<N>>(
             (k + 1) as f64 * settings.dt
         };
         let h = t_next - t;
-        let mut rhs = |ts: f64, ys: &SVector<f64, N>| -> Result<SVector<f64, N>, RhsError> {
-            let f = if hold {
-                tau
-            } else {
-                let (xs, vs) = model.platform(ys);
-                force.force(ts, &xs, &vs).map_err(RhsError::Force)?
-            };
-            model.deriv(ys, &f).map(|d| d.0).map_err(RhsError::Dyn)
+        let mut rhs = Stages {
+            model,
+            force: &mut *force,
+            held: hold.then_some(tau),
         };
         let next = match settings.method {
             Method::Rk4 => rk4_step(&mut rhs, t, &y, h, &k1).map_err(IntegrationError::Rhs),
