@@ -381,29 +381,7 @@ fn zz_report_call_count() {
 
 /// Every recorded signal of a trajectory.
 fn trajectory_values(t: &rpr3_core::Trajectory) -> Vec<f64> {
-    let mut v = t.t.clone();
-    for k in 0..t.len() {
-        for m in [
-            &t.pose[k],
-            &t.velocity[k],
-            &t.acceleration[k],
-            &t.leg_lengths[k],
-            &t.leg_rates[k],
-            &t.base_angles[k],
-            &t.platform_angles[k],
-            &t.force[k],
-        ] {
-            v.extend(m.iter());
-        }
-        v.extend(t.reactions[k].iter().flat_map(|r| r.iter()));
-        v.extend([
-            t.kinetic_energy[k],
-            t.potential_energy[k],
-            t.det_jacobian[k],
-            t.closure_residual[k],
-        ]);
-    }
-    v
+    t.values().collect()
 }
 
 proptest! {

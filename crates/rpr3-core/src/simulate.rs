@@ -182,6 +182,49 @@ impl Trajectory {
         reuse(&mut self.closure_residual, n);
         self.stats = AdaptiveStats::default();
     }
+    /// Every recorded number, in a fixed order: the times, then sample by sample the signals
+    /// in the order of the fields (pose, velocity, acceleration, leg lengths, leg rates, base
+    /// and platform angles, force, reactions, the energies, `det J_A`, the closure residual).
+    /// For checksums, finiteness checks, and comparing two runs bit for bit.
+    ///
+    /// ```
+    /// use rpr3_core::{ForceError, Pose, Robot, SimulationSettings, Vec3, simulate};
+    /// let robot = Robot::reference();
+    /// let settings = SimulationSettings { duration: 0.01, ..Default::default() };
+    /// let free = |_t: f64, _x: &Pose, _v: &Vec3| Ok::<_, ForceError>(Vec3::zeros());
+    /// let run = |s| simulate(&robot, &robot.home_pose(), &Vec3::zeros(), free, s);
+    /// let (a, b) = (run(&settings)?, run(&settings)?);
+    /// assert_eq!(a.values().count(), a.len() * 35); // the time and 34 numbers a sample
+    /// assert!(a.values().all(f64::is_finite));
+    /// assert!(a.values().map(f64::to_bits).eq(b.values().map(f64::to_bits)));
+    /// # Ok::<(), Box<rpr3_core::SimulationFailure>>(())
+    /// ```
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        let vectors = [
+            &self.pose,
+            &self.velocity,
+            &self.acceleration,
+            &self.leg_lengths,
+            &self.leg_rates,
+            &self.base_angles,
+            &self.platform_angles,
+            &self.force,
+        ];
+        self.t
+            .iter()
+            .copied()
+            .chain((0..self.len()).flat_map(move |k| {
+                let vector = vectors.into_iter().flat_map(move |s| s[k].iter().copied());
+                let reactions = self.reactions[k].into_iter().flat_map(|r| [r.x, r.y]);
+                let scalars = [
+                    self.kinetic_energy[k],
+                    self.potential_energy[k],
+                    self.det_jacobian[k],
+                    self.closure_residual[k],
+                ];
+                vector.chain(reactions).chain(scalars)
+            }))
+    }
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()
@@ -671,18 +714,9 @@ fn written_into(
     }
 }
 
-/// The one simulation loop's entry: settings checked, the form chosen, the run written into
-/// `traj` (cleared first), `observer` called after every sample.
-fn simulate_with(
-    robot: &Robot,
-    pose0: &Pose,
-    velocity0: &Vec3,
-    mut force: impl ForceLaw,
-    settings: &SimulationSettings,
-    traj: &mut Trajectory,
-    mut observer: impl FnMut(&Trajectory) -> Result<(), String>,
-) -> Result<(), SimulationError> {
-    traj.clear_for(0);
+/// The number of steps the settings ask for, after the check of every setting (before
+/// anything is allocated).
+fn checked_steps(settings: &SimulationSettings) -> Result<usize, SimulationError> {
     let bad = |setting: &'static str, reason: String| SimulationError::InvalidSettings {
         setting,
         reason,
@@ -740,6 +774,24 @@ fn simulate_with(
             ));
         }
     }
+    Ok(steps)
+}
+
+/// The one simulation loop's entry: settings checked, the form chosen, the run written into
+/// `traj` (cleared first), `observer` called after every sample.
+fn simulate_with(
+    robot: &Robot,
+    pose0: &Pose,
+    velocity0: &Vec3,
+    mut force: impl ForceLaw,
+    settings: &SimulationSettings,
+    traj: &mut Trajectory,
+    mut observer: impl FnMut(&Trajectory) -> Result<(), String>,
+) -> Result<(), SimulationError> {
+    // Emptied in every case, with room for the run when the settings allow one.
+    let steps = checked_steps(settings);
+    traj.clear_for(steps.as_ref().map_or(0, |n| n + 1));
+    let steps = steps?;
     let js = robot
         .joint_state(pose0, velocity0)
         .map_err(SimulationError::InitialState)?;
@@ -790,6 +842,7 @@ fn simulate_with(
     }
 }
 
+/// Integrate and record `steps` steps from `y0` into `traj` (cleared, with room for them).
 fn run<const N: usize, M: Model<N>>(
     model: &M,
     y0: SVector<f64, N>,
@@ -799,7 +852,6 @@ fn run<const N: usize, M: Model<N>>(
     traj: &mut Trajectory,
     observer: &mut impl FnMut(&Trajectory) -> Result<(), String>,
 ) -> Result<(), SimulationError> {
-    traj.clear_for(steps + 1);
     let mut y = y0;
     let mut h_adapt = settings.dt;
     let hold = settings.force_sampling == ForceSampling::ZeroOrderHold;
@@ -1069,32 +1121,8 @@ mod tests {
 
     /// Every signal of two trajectories, bit for bit.
     fn same_bits(a: &Trajectory, b: &Trajectory) -> bool {
-        let flat = |t: &Trajectory| -> Vec<u64> {
-            let mut v: Vec<f64> = t.t.clone();
-            for k in 0..t.len() {
-                for m in [
-                    &t.pose[k],
-                    &t.velocity[k],
-                    &t.acceleration[k],
-                    &t.leg_lengths[k],
-                    &t.leg_rates[k],
-                    &t.base_angles[k],
-                    &t.platform_angles[k],
-                    &t.force[k],
-                ] {
-                    v.extend(m.iter());
-                }
-                v.extend(t.reactions[k].iter().flat_map(|r| r.iter()));
-                v.extend([
-                    t.kinetic_energy[k],
-                    t.potential_energy[k],
-                    t.det_jacobian[k],
-                    t.closure_residual[k],
-                ]);
-            }
-            v.into_iter().map(f64::to_bits).collect()
-        };
-        a.len() == b.len() && a.stats == b.stats && flat(a) == flat(b)
+        let bits = |t: &Trajectory| t.values().map(f64::to_bits).collect::<Vec<_>>();
+        a.len() == b.len() && a.stats == b.stats && bits(a) == bits(b)
     }
 
     #[test]
