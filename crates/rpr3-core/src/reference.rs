@@ -433,14 +433,13 @@ impl HeldForces {
         self.samples[k.min(self.samples.len() - 1)]
     }
 
-    /// How a run must sample it: once per step when it holds several samples (each must act
-    /// on its whole step), continuously for one (a constant, or a run of one step).
+    /// How a run samples it: once per step ([`ForceSampling::ZeroOrderHold`]), so that each
+    /// sample acts on its whole step. A constant gives the same run sampled at every stage,
+    /// bit for bit, and once a step it is read once instead of at each of RK4's four stages.
+    ///
+    /// [`ForceSampling::ZeroOrderHold`]: crate::simulate::ForceSampling::ZeroOrderHold
     pub fn sampling(&self) -> crate::simulate::ForceSampling {
-        if self.samples.len() > 1 {
-            crate::simulate::ForceSampling::ZeroOrderHold
-        } else {
-            crate::simulate::ForceSampling::Continuous
-        }
+        crate::simulate::ForceSampling::ZeroOrderHold
     }
 }
 
@@ -682,7 +681,7 @@ mod tests {
             assert_eq!(h.at(k as f64 * dt), f[k]);
         }
         let c = HeldForces::constant(Vec3::new(1.0, 2.0, 3.0));
-        assert_eq!(c.sampling(), crate::simulate::ForceSampling::Continuous);
+        assert_eq!(c.sampling(), crate::simulate::ForceSampling::ZeroOrderHold);
         assert_eq!(
             (c.at(-1.0), c.at(50.0)),
             (Vec3::new(1.0, 2.0, 3.0), c.at(0.0))
@@ -719,6 +718,44 @@ mod tests {
         assert_eq!(output_steps(1.0, 1e-3), Ok(1000));
         assert_eq!(output_steps(1.0005, 1e-3), Ok(1001));
         assert_eq!(output_steps(0.3, 0.1), Ok(3));
+    }
+
+    /// A constant force held once a step is the run sampled at every stage, bit for bit, with
+    /// both integrators and both forms.
+    #[test]
+    fn a_held_constant_is_the_continuous_constant() {
+        use crate::simulate::{ForceSampling, Form, Method, SimulationSettings, simulate};
+        let r = crate::Robot::reference();
+        let (x0, v0) = (r.home_pose(), Vec3::new(0.5, -0.2, 0.03));
+        let f = Vec3::new(3.0, -1.0, 2.0);
+        for form in [Form::Minimal, Form::Kkt] {
+            for method in [
+                Method::Rk4,
+                Method::DormandPrince(crate::integrate::AdaptiveSettings::default()),
+            ] {
+                let run = |force_sampling| {
+                    let s = SimulationSettings {
+                        duration: 0.2,
+                        form,
+                        method,
+                        force_sampling,
+                        ..Default::default()
+                    };
+                    simulate(&r, &x0, &v0, HeldForces::constant(f), &s).unwrap()
+                };
+                let (held, sampled) = (
+                    run(ForceSampling::ZeroOrderHold),
+                    run(ForceSampling::Continuous),
+                );
+                let bits = |t: &crate::simulate::Trajectory| {
+                    t.values().map(f64::to_bits).collect::<Vec<_>>()
+                };
+                assert!(
+                    held.len() > 100 && bits(&held) == bits(&sampled),
+                    "{form:?}"
+                );
+            }
+        }
     }
 
     #[test]
