@@ -105,7 +105,7 @@ where
 
 /// One classical RK4 step from `(t, y)` with step `h`, given `k1 = f(t, y)` (callers that
 /// already evaluated it, e.g. to record the state's derivative, pass it in).
-#[inline(always)]
+#[inline]
 pub fn rk4_step<const N: usize, E>(
     f: &mut impl Rhs<N, Error = E>,
     t: f64,
