@@ -182,7 +182,8 @@ impl Trajectory {
         reuse(&mut self.closure_residual, n);
         self.stats = AdaptiveStats::default();
     }
-    /// Every recorded number, in a fixed order: the times, then sample by sample the signals
+    /// Every recorded number of the [complete](Self::len) samples, in a fixed order: the
+    /// times, then sample by sample the signals
     /// in the order of the fields (pose, velocity, acceleration, leg lengths, leg rates, base
     /// and platform angles, force, reactions, the energies, `det J_A`, the closure residual).
     /// For checksums, finiteness checks, and comparing two runs bit for bit.
@@ -210,28 +211,46 @@ impl Trajectory {
             &self.platform_angles,
             &self.force,
         ];
-        self.t
-            .iter()
-            .copied()
-            .chain((0..self.len()).flat_map(move |k| {
-                let vector = vectors.into_iter().flat_map(move |s| s[k].iter().copied());
-                let reactions = self.reactions[k].into_iter().flat_map(|r| [r.x, r.y]);
-                let scalars = [
-                    self.kinetic_energy[k],
-                    self.potential_energy[k],
-                    self.det_jacobian[k],
-                    self.closure_residual[k],
-                ];
-                vector.chain(reactions).chain(scalars)
-            }))
+        let n = self.len();
+        self.t[..n].iter().copied().chain((0..n).flat_map(move |k| {
+            let vector = vectors.into_iter().flat_map(move |s| s[k].iter().copied());
+            let reactions = self.reactions[k].into_iter().flat_map(|r| [r.x, r.y]);
+            let scalars = [
+                self.kinetic_energy[k],
+                self.potential_energy[k],
+                self.det_jacobian[k],
+                self.closure_residual[k],
+            ];
+            vector.chain(reactions).chain(scalars)
+        }))
     }
-    /// Number of samples.
+    /// Number of samples: those that every signal has. A trajectory from a run has every
+    /// signal at the same length; one edited by hand (the fields are public) counts only its
+    /// complete samples, so that what reads it by sample never indexes past a signal's end.
     pub fn len(&self) -> usize {
-        self.t.len()
+        [
+            self.t.len(),
+            self.pose.len(),
+            self.velocity.len(),
+            self.acceleration.len(),
+            self.leg_lengths.len(),
+            self.leg_rates.len(),
+            self.base_angles.len(),
+            self.platform_angles.len(),
+            self.force.len(),
+            self.reactions.len(),
+            self.kinetic_energy.len(),
+            self.potential_energy.len(),
+            self.det_jacobian.len(),
+            self.closure_residual.len(),
+        ]
+        .into_iter()
+        .min()
+        .unwrap_or(0)
     }
-    /// Whether there is no sample.
+    /// Whether there is no (complete) sample.
     pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
+        self.len() == 0
     }
 }
 
@@ -1123,6 +1142,27 @@ mod tests {
     fn same_bits(a: &Trajectory, b: &Trajectory) -> bool {
         let bits = |t: &Trajectory| t.values().map(f64::to_bits).collect::<Vec<_>>();
         a.len() == b.len() && a.stats == b.stats && bits(a) == bits(b)
+    }
+
+    /// A trajectory whose signals were edited to different lengths counts its complete
+    /// samples, and what reads it by sample (its values, the logger's steps) stays within them.
+    #[test]
+    fn a_trajectory_edited_by_hand_counts_its_complete_samples() {
+        use crate::log::RunRecord;
+        let r = Robot::reference();
+        let s = SimulationSettings {
+            duration: 0.01,
+            ..Default::default()
+        };
+        let mut tr = simulate(&r, &r.home_pose(), &Vec3::zeros(), zero, &s).unwrap();
+        assert_eq!(tr.len(), 11);
+        tr.reactions.pop();
+        tr.t.push(1.0);
+        assert_eq!((tr.len(), tr.steps()), (10, 10));
+        assert_eq!(tr.values().count(), 10 * 35);
+        assert_eq!(tr.step(9).t, tr.t[9]);
+        tr.closure_residual.clear();
+        assert!(tr.is_empty() && tr.values().next().is_none());
     }
 
     #[test]
