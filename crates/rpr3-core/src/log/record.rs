@@ -65,9 +65,23 @@ impl RunRecord for SimulationFailure {
     }
 }
 
+/// The length of the shortest of a run's signals: the steps every signal has (the fields are
+/// public, so a run edited by hand may have signals of different lengths).
+fn complete_steps(lengths: &[usize]) -> usize {
+    lengths.iter().copied().min().unwrap_or(0)
+}
+
 impl RunRecord for ClikRun {
     fn steps(&self) -> usize {
-        self.t.len()
+        complete_steps(&[
+            self.t.len(),
+            self.estimate.len(),
+            self.reference.len(),
+            self.joint_reference.len(),
+            self.joint_error.len(),
+            self.pose_error.len(),
+            self.det_jacobian.len(),
+        ])
     }
     fn step(&self, k: usize) -> Step {
         Step {
@@ -97,7 +111,16 @@ impl RunRecord for ClikRun {
 
 impl RunRecord for ScenarioResult {
     fn steps(&self) -> usize {
-        self.t.len()
+        // `force` and `limits` are optional (read with `get`).
+        complete_steps(&[
+            self.t.len(),
+            self.pose.len(),
+            self.reference.len(),
+            self.pose_error.len(),
+            self.joint_error.len(),
+            self.leg_lengths.len(),
+            self.det_jacobian.len(),
+        ])
     }
     fn step(&self, k: usize) -> Step {
         Step {

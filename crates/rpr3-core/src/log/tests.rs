@@ -972,3 +972,34 @@ fn derived_signals_match_the_inverse_kinematics_on_the_reports_scenarios() {
         assert!(*w <= tol, "differences {worst:?}");
     }
 }
+
+/// Runs edited by hand (their fields are public) to signals of different lengths log the steps
+/// every signal has, instead of indexing past the end of the shorter ones.
+#[test]
+fn runs_with_signals_of_different_lengths_log_their_complete_steps() {
+    let robot = Robot::reference();
+    let mut run = clik(
+        &robot,
+        &report::clik_test2(&robot.home_pose()),
+        &ClikSettings {
+            duration: 0.05,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let n = run.t.len();
+    run.pose_error.truncate(n - 3);
+    run.t.push(1.0);
+    assert_eq!(run.steps(), n - 3);
+    let back = read_log_bytes(&log_to_vec(&robot, &run, &LogSettings::default())).unwrap();
+    assert!(same(&back.vec3("pose").unwrap(), &run.estimate[..n - 3]));
+    let s = SimulationSettings {
+        duration: 0.01,
+        ..Default::default()
+    };
+    let mut tr = simulate(&robot, &robot.home_pose(), &Vec3::zeros(), push, &s).unwrap();
+    tr.kinetic_energy.truncate(4);
+    assert_eq!(tr.steps(), 4);
+    let back = read_log_bytes(&log_to_vec(&robot, &tr, &LogSettings::default())).unwrap();
+    assert!(same(&back.vec3("pose").unwrap(), &tr.pose[..4]));
+}
