@@ -1145,10 +1145,9 @@ mod tests {
     }
 
     /// A trajectory whose signals were edited to different lengths counts its complete
-    /// samples, and what reads it by sample (its values, the logger's steps) stays within them.
+    /// samples, and its values stay within them (the logger's steps: `log::tests`).
     #[test]
     fn a_trajectory_edited_by_hand_counts_its_complete_samples() {
-        use crate::log::RunRecord;
         let r = Robot::reference();
         let s = SimulationSettings {
             duration: 0.01,
@@ -1158,9 +1157,8 @@ mod tests {
         assert_eq!(tr.len(), 11);
         tr.reactions.pop();
         tr.t.push(1.0);
-        assert_eq!((tr.len(), tr.steps()), (10, 10));
+        assert_eq!(tr.len(), 10);
         assert_eq!(tr.values().count(), 10 * 35);
-        assert_eq!(tr.step(9).t, tr.t[9]);
         tr.closure_residual.clear();
         assert!(tr.is_empty() && tr.values().next().is_none());
     }
