@@ -177,9 +177,9 @@ fn polynomial_route_finds_the_scans_known_misses() {
     // 2 modes, not NoSolution): tests/properties.rs, `regression_no_solution_for_reachable_lengths`.
 }
 
-/// Six real assembly modes. Design: [`ipc_design`]; leg lengths ρ = (14.98, 15.38, 12), also
-/// written from memory of Zein, Wenger & Chablat (2008), where this q has six assembly modes.
-/// The values are not verified against the paper here; what this test does verify is that the
+/// Six real assembly modes. Design: [`ipc_design`]; leg lengths ρ = (14.98, 15.38, 12), as
+/// Zein, Wenger & Chablat (2008) are cited for six assembly modes at this q (not checked here
+/// against the paper's text; Sauer's case below is). What this test does verify is that the
 /// six are real, distinct, realise q, are all found by the dense multi-start Newton too, and
 /// that three have each sign of det J_A.
 #[test]
@@ -381,4 +381,154 @@ fn workspace_tools_on_a_general_design() {
             }
         }
     }
+}
+
+/// The planar "Stewart platform" of T. Sauer, *Numerical Analysis* (Pearson, 2nd ed. 2012, and
+/// the 3rd ed.), chapter 1, Reality Check 1, "Kinematics of the Stewart platform": a 3-RPR with
+/// base joints (0, 0), (x1, 0) = (5, 0), (x2, y2) = (0, 6) and platform sides L1 = L3 = 3,
+/// L2 = 3√2 with angle γ = π/4 between L3 and L2. Sauer's pose (x, y, θ) is the first platform
+/// joint and the angle of side L3; with the platform frame there and its x axis along L3, the
+/// platform joints are (0, 0), (L3, 0) = (3, 0) and L2 (cos γ, sin γ) = (3, 3), and Sauer's
+/// pose is rpr3's pose.
+fn sauer_design() -> Robot {
+    let mut d = rpr3_core::RobotDescription::reference();
+    d.base = [
+        Vec2::new(0.0, 0.0),
+        Vec2::new(5.0, 0.0),
+        Vec2::new(0.0, 6.0),
+    ];
+    let (l2, l3, gamma) = (3.0 * 2f64.sqrt(), 3.0, std::f64::consts::FRAC_PI_4);
+    d.platform = [
+        Vec2::new(0.0, 0.0),
+        Vec2::new(l3, 0.0),
+        Vec2::new(l2 * gamma.cos(), l2 * gamma.sin()),
+    ];
+    d.strokes = [rpr3_core::Stroke {
+        min: 0.5,
+        max: 20.0,
+    }; 3];
+    Robot::new(d).unwrap()
+}
+
+/// Sauer's own route, written from the book and sharing no code with rpr3: for a trial θ the
+/// three loop equations p_i² = |strut i|² are linear in (x, y) after subtracting the first,
+/// x = N1/D, y = N2/D, and θ is a pose iff f(θ) = N1² + N2² − p1² D² = 0. Returns f(θ) and
+/// (x, y).
+fn sauer_f(p: [f64; 3], theta: f64) -> (f64, f64, f64) {
+    let (x1, x2, y2) = (5.0, 0.0, 6.0);
+    let (l2, l3, gamma) = (3.0 * 2f64.sqrt(), 3.0, std::f64::consts::FRAC_PI_4);
+    let (p1, p2, p3) = (p[0], p[1], p[2]);
+    let a2 = l3 * theta.cos() - x1;
+    let b2 = l3 * theta.sin();
+    let a3 = l2 * (theta + gamma).cos() - x2;
+    let b3 = l2 * (theta + gamma).sin() - y2;
+    let n1 =
+        b3 * (p2 * p2 - p1 * p1 - a2 * a2 - b2 * b2) - b2 * (p3 * p3 - p1 * p1 - a3 * a3 - b3 * b3);
+    let n2 = -a3 * (p2 * p2 - p1 * p1 - a2 * a2 - b2 * b2)
+        + a2 * (p3 * p3 - p1 * p1 - a3 * a3 - b3 * b3);
+    let d = 2.0 * (a2 * b3 - b2 * a3);
+    (n1 * n1 + n2 * n2 - p1 * p1 * d * d, n1 / d, n2 / d)
+}
+
+/// The roots of Sauer's f on (−π, π]: sign changes on a grid of 20 000 intervals, bisected to
+/// the last bit.
+fn sauer_roots(p: [f64; 3]) -> Vec<f64> {
+    let n = 20_000;
+    let at = |k: usize| -PI + TAU * k as f64 / n as f64;
+    let mut roots = Vec::new();
+    for k in 0..n {
+        let (mut a, mut b) = (at(k), at(k + 1));
+        let (fa, fb) = (sauer_f(p, a).0, sauer_f(p, b).0);
+        if fa == 0.0 {
+            roots.push(a);
+            continue;
+        }
+        if fa.signum() == fb.signum() {
+            continue;
+        }
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            if sauer_f(p, m).0.signum() == fa.signum() {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        roots.push(0.5 * (a + b));
+    }
+    roots
+}
+
+/// Sauer's loop equations (p_i² = |strut i|², his parametrisation, not rpr3's `leg_lengths`)
+/// at a pose: the largest |p_i − |strut i||.
+fn sauer_residual(p: [f64; 3], pose: &Pose) -> f64 {
+    let (x, y, t) = (pose[0], pose[1], pose[2]);
+    let (l2, l3, gamma) = (3.0 * 2f64.sqrt(), 3.0, std::f64::consts::FRAC_PI_4);
+    let v1 = (x, y);
+    let v2 = (x + l3 * t.cos() - 5.0, y + l3 * t.sin());
+    let v3 = (x + l2 * (t + gamma).cos(), y + l2 * (t + gamma).sin() - 6.0);
+    [v1, v2, v3]
+        .iter()
+        .zip(p)
+        .map(|(v, pi)| (v.0.hypot(v.1) - pi).abs())
+        .fold(0.0, f64::max)
+}
+
+/// rpr3's modes for Sauer's struts: exactly `count` of them, each realising the struts in
+/// Sauer's loop equations to 1e-12, matching his f's roots one to one (θ to 1e-9, (x, y) to
+/// 1e-8), and found again by the dense multi-start Newton.
+fn check_sauer(p: [f64; 3], count: usize) -> Vec<Pose> {
+    let r = sauer_design();
+    let q = Vec3::from(p);
+    let found = r.assembly_modes_detailed(&q).unwrap();
+    assert_eq!(found.method, ModeMethod::Polynomial);
+    let modes: Vec<Pose> = found.modes.iter().map(|m| m.pose).collect();
+    assert_eq!(modes.len(), count, "{modes:?}");
+    check_modes(&r, &q, &r.assembly_modes(&q).unwrap());
+    let roots = sauer_roots(p);
+    assert_eq!(roots.len(), count, "Sauer's f has roots {roots:?}");
+    for m in &modes {
+        assert!(sauer_residual(p, m) < 1e-12, "{m:?}");
+        let t = roots
+            .iter()
+            .copied()
+            .min_by(|a, b| wrap(a - m[2]).abs().total_cmp(&wrap(b - m[2]).abs()))
+            .unwrap();
+        assert!(wrap(t - m[2]).abs() < 1e-9, "θ {} against {t}", m[2]);
+        let (_, x, y) = sauer_f(p, t);
+        assert!(
+            (x - m[0]).abs() < 1e-8 && (y - m[1]).abs() < 1e-8,
+            "{m:?}: ({x}, {y})"
+        );
+    }
+    let newton = multistart(&r, &q);
+    assert_eq!(newton.len(), count, "{newton:?}");
+    modes
+}
+
+/// Sauer's step 4: struts p1 = p2 = 5, p3 = 3, "find all four poses"; the book's orientations,
+/// as printed to four decimals in public course material, θ = −0.7208, −0.3310, 1.1437, 2.1159.
+/// Step 5: p2 = 7, "there are six poses". Checked three ways: rpr3's sextic route, the bisected
+/// roots of Sauer's own f(θ), and the multi-start Newton.
+#[test]
+fn sauer_reality_check_four_and_six_poses() {
+    let four = check_sauer([5.0, 5.0, 3.0], 4);
+    let printed = [-0.7208, -0.3310, 1.1437, 2.1159];
+    for (m, t) in four.iter().zip(printed) {
+        assert!(
+            (m[2] - t).abs() <= 5e-5,
+            "θ = {} against the printed {t}",
+            m[2]
+        );
+    }
+    let six = check_sauer([5.0, 7.0, 3.0], 6);
+    let r = sauer_design();
+    let branches: Vec<f64> = six
+        .iter()
+        .map(|m| r.jacobian(m).unwrap().determinant())
+        .collect();
+    assert!(branches.iter().all(|d| d.abs() > 1e-6), "{branches:?}");
 }

@@ -62,8 +62,10 @@ def _pyplot() -> Any:
     return plt
 
 
-def _finish(fig: Figure, path: str | None) -> Figure:
-    fig.tight_layout()
+def _finish(fig: Figure, path: str | None, top: float = 1.0) -> Figure:
+    """Lay the figure out (below ``top``, a fraction of its height: room for a suptitle), save
+    it when given a path."""
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, top))
     if path is not None:
         fig.savefig(path, dpi=120)
     return fig
@@ -390,7 +392,7 @@ def assembly_modes(robot: Robot, q: Sequence[float], *, path: str | None = None)
     k = len(poses)
     cols = min(3, max(k, 1))
     rows = max(1, math.ceil(k / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.0 * rows + 0.6), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.6 * rows + 0.6), squeeze=False)
     pts = [robot.base] + [_platform_anchors(robot, p) for p in poses]
     allp = np.vstack(pts)
     lo, hi = allp.min(axis=0), allp.max(axis=0)
@@ -413,7 +415,7 @@ def assembly_modes(robot: Robot, q: Sequence[float], *, path: str | None = None)
     fig.suptitle(
         f"Assembly modes for q = ({q[0]:.4g}, {q[1]:.4g}, {q[2]:.4g}): {k} real solution(s)"
     )
-    return _finish(fig, path)
+    return _finish(fig, path, top=1.0 - 0.35 / fig.get_figheight())
 
 
 def mode_change(

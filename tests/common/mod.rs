@@ -52,8 +52,10 @@ pub fn triangle(d1: f64, d2: f64, d3: f64) -> [(f64, f64); 3] {
 /// The 3-RPR of Innocenti & Parenti-Castelli (J. Mech. Design 120(1), 1998), studied again by
 /// Zein, Wenger & Chablat (Robotica 25(6), 2007; Mech. Mach. Theory 43(4), 2008): base
 /// A1 = (0, 0), A2 = (15.91, 0), A3 = (0, 10); platform sides d1 = 17.04 (B1B2), d2 = 16.54
-/// (B2B3), d3 = 20.84 (B3B1). The numbers are written from memory of those papers: they could
-/// not be checked against the papers' text here, and the side-to-vertex assignment is ours.
+/// (B2B3), d3 = 20.84 (B3B1). These are the numbers as the later literature cites them and
+/// public code reproduces them; they are not checked here against the 1998 paper's text, and
+/// the side-to-vertex assignment is ours. The published case that is checked against its
+/// source's printed values is Sauer's (`tests/modes_workspace.rs`, `sauer_design`).
 /// Strokes 2…35 cover the region those papers draw.
 pub fn ipc_design() -> Robot {
     let mut d = RobotDescription::reference();
