@@ -378,6 +378,12 @@ pub fn output_steps(duration: f64, dt: f64) -> Result<usize, HeldForcesError> {
 /// Forces sampled once per output step and held over it (a zero-order hold): sample `k` acts
 /// on `[k·dt, (k+1)·dt)`; past the last sample, the last one holds. [`HeldForces::constant`]
 /// is one force for the whole run.
+///
+/// A run driven by held forces sets [`ForceSampling::ZeroOrderHold`] (the force read once a
+/// step, at its start), so that each sample acts on its whole step; for a constant this is the
+/// run sampled at every stage, bit for bit, read once a step instead of at each RK4 stage.
+///
+/// [`ForceSampling::ZeroOrderHold`]: crate::simulate::ForceSampling::ZeroOrderHold
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeldForces {
     samples: Vec<Vec3>,
@@ -431,15 +437,6 @@ impl HeldForces {
     pub fn at(&self, t: f64) -> Vec3 {
         let k = ((t / self.dt) + 1e-9).floor().max(0.0) as usize;
         self.samples[k.min(self.samples.len() - 1)]
-    }
-
-    /// How a run samples it: once per step ([`ForceSampling::ZeroOrderHold`]), so that each
-    /// sample acts on its whole step. A constant gives the same run sampled at every stage,
-    /// bit for bit, and once a step it is read once instead of at each of RK4's four stages.
-    ///
-    /// [`ForceSampling::ZeroOrderHold`]: crate::simulate::ForceSampling::ZeroOrderHold
-    pub fn sampling(&self) -> crate::simulate::ForceSampling {
-        crate::simulate::ForceSampling::ZeroOrderHold
     }
 }
 
@@ -662,7 +659,6 @@ mod tests {
         let dt = 0.01;
         let f: Vec<Vec3> = (0..10).map(|k| Vec3::new(k as f64, 0.0, -1.0)).collect();
         let mut h = HeldForces::new(f.clone(), dt, 0.1).unwrap();
-        assert_eq!(h.sampling(), crate::simulate::ForceSampling::ZeroOrderHold);
         for (t, k) in [
             (-1.0, 0),
             (0.0, 0),
@@ -681,7 +677,6 @@ mod tests {
             assert_eq!(h.at(k as f64 * dt), f[k]);
         }
         let c = HeldForces::constant(Vec3::new(1.0, 2.0, 3.0));
-        assert_eq!(c.sampling(), crate::simulate::ForceSampling::ZeroOrderHold);
         assert_eq!(
             (c.at(-1.0), c.at(50.0)),
             (Vec3::new(1.0, 2.0, 3.0), c.at(0.0))

@@ -310,9 +310,9 @@ pub fn simulate<'py>(
                     }
                 }
             };
-            if law.sampling() == core::ForceSampling::ZeroOrderHold {
-                settings.force_sampling = core::ForceSampling::ZeroOrderHold;
-            }
+            // Held forces are read once a step (see `HeldForces`): a sample acts on its whole
+            // step, and a constant gives the run of every-stage sampling bit for bit.
+            settings.force_sampling = core::ForceSampling::ZeroOrderHold;
             py.detach(|| {
                 crate::log::simulate_logged(logger, &mut log_error, r, &x0, &v0, law, &settings)
             })
