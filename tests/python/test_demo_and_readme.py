@@ -61,12 +61,47 @@ def test_cli_commands(tmp_path):
 
 
 def test_readme_python_examples_run(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)  # the examples write pictures into the working folder
+    """Each block on its own, in a fresh empty folder (it writes its pictures and logs there):
+    the README's examples run in any folder, with nothing but the installed package."""
+    monkeypatch.setenv("MPLBACKEND", "Agg")
     text = (ROOT / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert blocks, "README has no python example"
-    for code in blocks:
-        exec(compile(code, "README.md", "exec"), {})
+    for i, code in enumerate(blocks, start=1):
+        folder = tmp_path / f"block{i}"
+        folder.mkdir()
+        monkeypatch.chdir(folder)
+        exec(compile(code, f"README.md, python block {i}", "exec"), {"__name__": "__readme__"})
+
+
+def test_readme_is_a_front_page_whose_links_hold():
+    """The README shows each family once and sends the reader to the site's page for the rest:
+    every family page is linked, and every relative link names a file of the repository (the
+    site's strict build checks the pages' links, not the README's)."""
+    text = (ROOT / "README.md").read_text()
+    links = re.findall(r"\]\(([^)\s]+)\)", text)
+    for link in links:
+        if re.match(r"[a-z]+://", link):
+            continue
+        target = link.split("#", 1)[0]
+        assert target and (ROOT / target).exists(), f"README links to {link}, which does not exist"
+    for page in [
+        "kinematics.md",
+        "workspace.md",
+        "dynamics.md",
+        "control.md",
+        "identification.md",
+        "logs.md",
+        "design.md",
+        "rust.md",
+        "getting-started.md",
+        "files.md",
+        "errors.md",
+        "findings.md",
+    ]:
+        assert f"(docs/{page}" in text, f"README does not link docs/{page}"
+    assert "make demo" in text and "make test" in text and "make wheel" in text
+    assert len(text.splitlines()) < 250, "the README grows into the site again: move it to docs/"
 
 
 def test_every_model_citation_names_a_section_of_docs_model():

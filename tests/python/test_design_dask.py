@@ -169,29 +169,3 @@ def test_the_command_on_a_local_cluster(tmp_path):
     assert (out / "sweep_scatter.png").exists() and "LocalCluster of 2" in (
         out / "summary.md"
     ).read_text()
-
-
-def test_the_readme_example_with_its_cluster_lines(tmp_path, monkeypatch):
-    """The README's design example, its commented Dask lines switched on."""
-    import pathlib
-    import re
-
-    monkeypatch.chdir(tmp_path)
-    text = (pathlib.Path(__file__).resolve().parents[2] / "README.md").read_text()
-    section = text.split("## Design studies", 1)[1].split("\n## ", 1)[0]
-    (code,) = re.findall(r"```python\n(.*?)```", section, re.S)
-    live = re.sub(r"^# (from distributed|client = |df2 = |assert )", r"\1", code, flags=re.M)
-    assert live.count("\n") == code.count("\n") and "LocalCluster(" in live
-    live = live.replace(
-        "LocalCluster(n_workers=2, threads_per_worker=1)",
-        "LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None)",
-    )
-    scope: dict = {}
-    try:
-        exec(compile(live, "README.md", "exec"), scope)
-    finally:
-        if "client" in scope:
-            cluster = scope["client"].cluster
-            scope["client"].close()
-            cluster.close()
-    assert design.tables_equal(scope["df"], scope["df2"])
