@@ -19,11 +19,18 @@ the median over repeats (after a warm-up) of one pass over the N states, divided
 
 All of them are Python calls (pybind11 / boost.python / pyo3), so the per-call figures include
 each binding's call overhead; the Python loop's own cost is shown as a row.
+
+Then whole runs, 20 s at 1 kHz from the same state: ``rpr3.simulate`` (RK4, every signal
+recorded, the whole loop in Rust) against MuJoCo's native rollout (``mujoco.rollout``, the C
+loop) of the same 20 000 RK4 steps of the same mechanism, its full state recorded at every step.
+
+``--json FILE`` also writes the medians (s) and the ratios, for ``benches/collect.py``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import statistics
@@ -66,6 +73,8 @@ def main() -> None:
     ap.add_argument("-n", type=int, default=1000)
     ap.add_argument("--repeats", type=int, default=9)
     ap.add_argument("--design", choices=["reference", "random"], default="reference")
+    ap.add_argument("--run-repeats", type=int, default=7, help="repeats of the 20 s runs")
+    ap.add_argument("--json", help="write the medians and ratios to this file")
     args = ap.parse_args()
     n, reps = args.n, args.repeats
 
@@ -200,8 +209,46 @@ def main() -> None:
         t_single = timed("rpr3 forward_dynamics, single call", r_single, "rpr3")
         if has_batch:
             t_batch = timed(f"rpr3 forward_dynamics, batch (N={n}) per state", r_batch, "rpr3")
+            # A batch large enough for every core (the throughput row of BENCHMARKS.md): the
+            # same states tiled to 10⁵ rows.
+            big = 100_000
+            Xb, Vb, Fb = (np.ascontiguousarray(np.resize(a, (big, 3))) for a in (X, V, F))
+            tb, bb = per_call(lambda: fd(Xb, Vb, Fb), big, reps)
+            rows.append((f"rpr3 forward_dynamics, batch (N={big}) per state", tb, bb, "rpr3"))
     else:
         print("rpr3 dynamics not available yet")
+
+    # --- whole runs: 20 s at 1 kHz, RK4 ----------------------------------------------------------
+    t_sim = t_roll = None
+    if has_rpr3:
+        from mujoco import rollout
+
+        x0, v0 = robot.home_pose, np.array([0.5, 0.0, 0.02])
+        steps = 20_000
+
+        def r_sim():
+            rpr3.simulate(robot, x0, v0, None, duration=steps * 1e-3, dt=1e-3)
+
+        R = peers.MujocoRPR(robot)
+        R.model.opt.integrator = int(mujoco.mjtIntegrator.mjINT_RK4)
+        R.model.opt.timestep = 1e-3
+        R.set_state(*R.mj_state(x0, v0))
+        spec = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        s0 = np.empty(mujoco.mj_stateSize(R.model, spec))
+        mujoco.mj_getState(R.model, R.data, s0, spec)
+        out = np.empty((1, steps, s0.size))
+
+        def mj_rollout():
+            rollout.rollout(R.model, R.data, s0[None, :], nstep=steps, state=out)
+
+        t_sim = statistics.median(wall_times(r_sim, args.run_repeats, warmups=1))
+        t_roll = statistics.median(wall_times(mj_rollout, args.run_repeats, warmups=1))
+        # The same motion in both (MuJoCo's constraints are soft): the final poses compared.
+        tr = rpr3.simulate(robot, x0, v0, None, duration=steps * 1e-3, dt=1e-3)
+        mj_pose = out[0, -1, 1 + 6 : 1 + 9]
+        print(
+            f"20 s runs, final pose rpr3 {np.round(tr.pose[-1], 4)} / MuJoCo {np.round(mj_pose, 4)}"
+        )
 
     # --- table --------------------------------------------------------------------------------
     head = f"{'per state (µs)':48s} {'median':>8s} {'best':>8s}"
@@ -226,6 +273,34 @@ def main() -> None:
         "\nRatios are peer median / rpr3 median (> 1: rpr3 is faster). The peer solver rows are "
         "the headline; conversion rows are the extra cost of driving a peer from rpr3's state."
     )
+    medians = {name: t for name, t, _, _ in rows}
+    if t_sim is not None and t_roll is not None:
+        print(
+            f"\n20 s at 1 kHz (20 000 RK4 steps), median of {args.run_repeats}: "
+            f"rpr3.simulate {t_sim * 1e3:.2f} ms, MuJoCo rollout {t_roll * 1e3:.2f} ms: "
+            f"{t_roll / t_sim:.1f}×"
+        )
+        medians["rpr3.simulate 20 s"] = t_sim
+        medians["MuJoCo rollout 20 000 RK4 steps"] = t_roll
+    if args.json:
+        Path(args.json).write_text(
+            json.dumps(
+                {
+                    "cpu": cpu_model(),
+                    "cpus": os.cpu_count(),
+                    "n": n,
+                    "repeats": reps,
+                    "versions": {
+                        "python": platform.python_version(),
+                        "rpr3": rpr3.__version__,
+                        "pinocchio": pin.__version__,
+                        "mujoco": mujoco.__version__,
+                    },
+                    "medians_s": medians,
+                },
+                indent=1,
+            )
+        )
 
 
 if __name__ == "__main__":

@@ -1,5 +1,7 @@
 //! Criterion benchmarks of the dynamics (issue 3 targets in BENCHMARKS.md).
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use nalgebra::SVector;
+use rpr3_core::integrate::rk4_step;
 use rpr3_core::{
     Baumgarte, ForceError, Form, Pose, Robot, SimulationSettings, Trajectory, Vec3, simulate,
     simulate_into,
@@ -133,6 +135,33 @@ fn integration(c: &mut Criterion) {
                 black_box(kept.len())
             })
         });
+        if form == Form::Minimal {
+            // The same 20 000 RK4 steps from the same state with nothing recorded: the public
+            // forward dynamics as the right-hand side, a finite check a step, no samples, no
+            // stroke check. The recorded run (`minimal_free_reused`) against it is the cost of
+            // recording every signal (issue 27's ratio, BENCHMARKS.md).
+            let x0 = r.home_pose();
+            let v0 = Vec3::new(0.5, 0.0, 0.02);
+            let zero = Vec3::zeros();
+            let mut rhs = |_t: f64, y: &SVector<f64, 6>| {
+                let (x, v) = (Pose::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5]));
+                r.forward_dynamics(&x, &v, &zero, &zero)
+                    .map(|a| SVector::<f64, 6>::new(v[0], v[1], v[2], a[0], a[1], a[2]))
+            };
+            let steps = (s.duration / s.dt).round() as usize;
+            g.bench_function("minimal_unrecorded", |b| {
+                b.iter(|| {
+                    let mut y = SVector::<f64, 6>::new(x0[0], x0[1], x0[2], v0[0], v0[1], v0[2]);
+                    for k in 0..steps {
+                        let t = k as f64 * s.dt;
+                        let k1 = rhs(t, &y).unwrap();
+                        y = rk4_step(&mut rhs, t, &y, s.dt, &k1).unwrap();
+                        assert!(y.iter().all(|v| v.is_finite()));
+                    }
+                    black_box(y)
+                })
+            });
+        }
         g.bench_function(format!("{name}_free"), |b| {
             b.iter(|| {
                 simulate(
