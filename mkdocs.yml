@@ -86,4 +86,5 @@ nav:
       - rpr3.plot: api/plot.md
       - rpr3.design: api/design.md
       - rpr3.ident: api/ident.md
+      - rpr3.examples: api/examples.md
       - Rust API (rpr3-core): rust.md
