@@ -8,6 +8,8 @@ Subcommands (each takes ``--robot FILE``, a robot file; default the reference de
 - ``rpr3 run SCENARIO [--law …] [--gain …] … [--out DIR]``: one scenario, its summary, its
   picture (and log); ``rpr3 run FILE.toml [--out DIR]``: a run file (its outputs under DIR,
   default the current folder).
+- ``--animate [gif|mp4]`` (``run``, ``demo``): also each run's animation of the mechanism, next
+  to its picture (``rpr3.plot.animate``); the pictures are ``rpr3.plot.run``'s.
 - ``rpr3 run SCENARIO --live [--port 8765] [--speed 1.0]``: the run served to Foxglove as it
   plays (``rpr3._cli_log``).
 - ``rpr3 log repair FILE``, ``rpr3 log info FILE``: a log cut short made whole; what a log holds.
@@ -293,14 +295,19 @@ class Progress:
 
 
 def _write_outputs(
-    result: rpr3.ScenarioResult, robot: rpr3.Robot, out: pathlib.Path, stem: str
+    result: rpr3.ScenarioResult,
+    robot: rpr3.Robot,
+    out: pathlib.Path,
+    stem: str,
+    animate: str | None = None,
 ) -> list[str]:
-    """The PNG and the MCAP log of one run; returns the file names written."""
+    """The PNG (``rpr3.plot.run``), the MCAP log and, with ``animate`` ("gif" or "mp4"), the
+    animation (``rpr3.plot.animate``) of one run; returns the file names written."""
     import rpr3.plot
 
     files = []
     png = out / f"{stem}.png"
-    rpr3.plot.scenario_figure(result, robot, path=str(png))
+    rpr3.plot.run(result, str(png), robot=robot)
     import matplotlib.pyplot as plt
 
     plt.close("all")
@@ -308,7 +315,36 @@ def _write_outputs(
     log = out / f"{stem}.mcap"
     result.to_mcap(str(log), robot)
     files.append(log.name)
+    if animate:
+        files.append(_write_animation(result, robot, out / f"{stem}.{animate}").name)
     return files
+
+
+def _write_animation(
+    result: rpr3.ScenarioResult, robot: rpr3.Robot | None, path: pathlib.Path
+) -> pathlib.Path:
+    """``--animate``: the run's animation (``rpr3.plot.animate``, the defaults: 20 fps, at most
+    240 frames) written to ``path`` (.gif or .mp4); returns ``path``."""
+    import matplotlib.pyplot as plt
+
+    import rpr3.plot
+
+    rpr3.plot.animate(result, str(path), robot=robot)
+    plt.close("all")
+    return path
+
+
+def _check_animate(args: argparse.Namespace) -> None:
+    """ValueError naming ``--animate`` before the run when its writer is missing (MP4 needs the
+    ffmpeg program)."""
+    if getattr(args, "animate", None) == "mp4":
+        from matplotlib import animation
+
+        if not animation.writers.is_available("ffmpeg"):
+            raise ValueError(
+                "--animate mp4: matplotlib's ffmpeg writer is not available (install the "
+                "ffmpeg program, or use --animate gif)"
+            )
 
 
 def _fmt(v: object) -> str:
@@ -370,6 +406,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     it makes raise (ValueError for bad arguments, OSError for files, an rpr3.Error subclass for a
     numerical failure); ``main`` turns them into exit status 1.
     """
+    _check_animate(args)
     robot = load_robot(args)
     label = robot_label(args)
     out = pathlib.Path(args.out)
@@ -387,7 +424,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
             continue
         r = rpr3.run_scenario(name, robot, **kw)
         results[(name, variant)] = r
-        files = _write_outputs(r, robot, out, f"{name}-{variant}")
+        files = _write_outputs(r, robot, out, f"{name}-{variant}", args.animate)
         rows.append((name, variant, r, files))
         bar.step(f"{name} {variant}")
     (out / "summary.md").write_text(summary_markdown(rows, results, label, skipped))
@@ -543,6 +580,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"argument SCENARIO: invalid choice: {target!r} (choose a run file FILE.toml or "
             f"one of {', '.join(rpr3.scenarios())})"
         )
+    _check_animate(args)
     robot = load_robot(args)
     kw = {k: getattr(args, k) for k in _SCENARIO_OPTIONS if getattr(args, k) is not None}
     if args.at is not None:
@@ -557,8 +595,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         stem = args.scenario + "".join(f"-{k}{v}" for k, v in kw.items() if k != "at")
-        files = _write_outputs(r, robot, out, stem)
+        files = _write_outputs(r, robot, out, stem, args.animate)
         print(f"wrote {', '.join(files)} to {out}/")
+    elif args.animate:
+        stem = args.scenario + "".join(f"-{k}{v}" for k, v in kw.items() if k != "at")
+        print(f"wrote {_write_animation(r, robot, pathlib.Path(f'{stem}.{args.animate}'))}")
     return 0
 
 
@@ -579,6 +620,7 @@ def cmd_run_file(args: argparse.Namespace) -> int:
             f"{', '.join(given)}: options of the named scenarios; a run file sets its own "
             "(edit the file)"
         )
+    _check_animate(args)
     robot = None if args.robot is None else load_robot(args)
     run = rpr3.load_run(args.scenario, robot)
     r = run.run()
@@ -586,6 +628,12 @@ def cmd_run_file(args: argparse.Namespace) -> int:
     for k, v in r.summary.items():
         print(f"  {k:24s} {_fmt(v)}")
     written = write_outputs(run, r, args.out or ".")
+    if args.animate:
+        # Next to the run file's picture (or named after the run when it names none).
+        picture = pathlib.Path(run.outputs["picture"] or run.name)
+        path = pathlib.Path(args.out or ".") / picture.with_suffix(f".{args.animate}")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        written.append(_write_animation(r, run.robot, path))
     if written:
         print(f"wrote {', '.join(str(p) for p in written)}")
     return 0
@@ -650,6 +698,13 @@ def build_parser() -> argparse.ArgumentParser:
         "demo", parents=[common], help="every scenario of the report → PNGs, logs and summary.md"
     )
     d.add_argument("--out", default="out", help="output folder (default: out)")
+    d.add_argument(
+        "--animate",
+        nargs="?",
+        const="gif",
+        choices=("gif", "mp4"),
+        help="also write each run's animation next to its PNG (GIF by default; MP4 needs ffmpeg)",
+    )
     d.set_defaults(func=cmd_demo)
     r = sub.add_parser("run", parents=[common], help="run one scenario, or a run file")
     r.add_argument(
@@ -670,6 +725,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--out",
         help="write the picture (and log) here; a run file's outputs (default: the current folder)",
+    )
+    r.add_argument(
+        "--animate",
+        nargs="?",
+        const="gif",
+        choices=("gif", "mp4"),
+        help="also write the mechanism's animation (rpr3.plot.animate: 20 fps, at most 240 "
+        "frames) next to the picture, under --out (default: the current folder); GIF by "
+        "default, MP4 needs ffmpeg",
     )
     _cli_log.add_live_arguments(r)
     r.set_defaults(func=cmd_run, parser=r)

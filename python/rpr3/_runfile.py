@@ -65,10 +65,7 @@ def write_outputs(
         from . import plot
 
         path = folder / outputs["picture"]
-        if run.law.startswith("clik"):
-            plot.clik_figure(result, title=run.name, path=str(path))
-        else:
-            plot.control_figure(result, run.robot, title=run.name, path=str(path))
+        plot.run(result, str(path), robot=run.robot, title=run.name)
         plt.close("all")
         written.append(path)
     if outputs["summary"]:

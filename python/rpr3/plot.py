@@ -17,8 +17,9 @@ returns the matplotlib ``Figure`` and, given ``path``, also writes it as a PNG t
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -26,6 +27,7 @@ import numpy as np
 from ._rpr3 import Robot
 
 if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.animation import FuncAnimation
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -89,6 +91,22 @@ def _platform_anchors(robot: Robot, pose: Any) -> np.ndarray:
     return np.array([x, y]) + robot.platform @ rot.T
 
 
+def _draw_base(ax: Axes, b: np.ndarray) -> None:
+    """The base triangle (dashed) and its joints B1..B3, labelled."""
+    tri = np.vstack([b, b[:1]])
+    ax.plot(tri[:, 0], tri[:, 1], color=_BASE_COLOR, lw=1.0, ls="--", zorder=1)
+    ax.plot(b[:, 0], b[:, 1], "s", color=_BASE_COLOR, ms=6, zorder=4)
+    for i, p in enumerate(b):
+        ax.annotate(
+            f"B{i + 1}",
+            p,
+            textcoords="offset points",
+            xytext=(4, -11),
+            fontsize=8,
+            color=_BASE_COLOR,
+        )
+
+
 def draw_mechanism(
     ax: Axes,
     robot: Robot,
@@ -111,18 +129,7 @@ def draw_mechanism(
     b = robot.base
     v = _platform_anchors(robot, pose)
     if base:
-        tri = np.vstack([b, b[:1]])
-        ax.plot(tri[:, 0], tri[:, 1], color=_BASE_COLOR, lw=1.0, ls="--", zorder=1)
-        ax.plot(b[:, 0], b[:, 1], "s", color=_BASE_COLOR, ms=6, zorder=4)
-        for i, p in enumerate(b):
-            ax.annotate(
-                f"B{i + 1}",
-                p,
-                textcoords="offset points",
-                xytext=(4, -11),
-                fontsize=8,
-                color=_BASE_COLOR,
-            )
+        _draw_base(ax, b)
     for i in range(3):
         ax.plot(
             [b[i, 0], v[i, 0]],
@@ -494,3 +501,381 @@ def mode_change(
 from ._report_plots import clik_figure, control_figure, mechanism_at, scenario_figure  # noqa: E402
 
 __all__ += ["clik_figure", "control_figure", "mechanism_at", "scenario_figure"]
+
+
+# --- any run result: its picture and its animation ------------------------------------------
+
+__all__ += ["run", "animate"]
+
+_ANIMATION_WRITERS = {".gif": "pillow", ".mp4": "ffmpeg"}
+_MAX_FRAMES = 10_000
+
+
+def _run_kind(result: Any) -> str:
+    """``"clik"``, ``"control"`` or ``"simulation"`` for a run result, else ``TypeError``.
+
+    A ``ScenarioResult`` is a CLIK run when it has no actuator forces (a CLIK scenario or a run
+    file with a ``clik-*`` law), else a control run; with no samples at all, its name decides.
+    """
+    from ._rpr3 import ClikResult, ScenarioResult, Trajectory
+
+    if isinstance(result, ClikResult):
+        return "clik"
+    if isinstance(result, Trajectory):
+        return "simulation"
+    if isinstance(result, ScenarioResult):
+        if len(result) == 0:
+            return "clik" if result.name.startswith("clik") else "control"
+        return "clik" if result.force.shape[0] == 0 else "control"
+    raise TypeError(
+        "result must be a run result (rpr3.Trajectory, rpr3.ClikResult or rpr3.ScenarioResult: "
+        f"what rpr3.simulate, rpr3.clik, rpr3.run_scenario and rpr3.run_file return), "
+        f"got {type(result).__name__}"
+    )
+
+
+def _run_robot(robot: Any) -> Robot:
+    return Robot.reference() if robot is None else _check_robot(robot)
+
+
+def _simulation_figure(result: Any, robot: Robot, title: str, path: str | None) -> Figure:
+    """A ``Trajectory``: the platform's path (the mechanism at the start and the end), the leg
+    lengths against their strokes, the actuator forces and the energies, against time."""
+    plt = _pyplot()
+    t, pose = result.t, result.pose
+    fig = plt.figure(figsize=(12.0, 8.0))
+    gs = fig.add_gridspec(3, 2, width_ratios=[1.0, 1.25])
+    ax_path = fig.add_subplot(gs[:, 0])
+    if len(t):
+        draw_mechanism(ax_path, robot, pose[0], color="0.55", label="start", alpha=0.8)
+        draw_mechanism(ax_path, robot, pose[-1], color="tab:blue", label="end", base=False)
+    ax_path.plot(pose[:, 0], pose[:, 1], color="tab:blue", lw=1.2, label="platform x")
+    ax_path.set_aspect("equal")
+    ax_path.set_xlabel("x [length]")
+    ax_path.set_ylabel("y [length]")
+    ax_path.set_title(f"{title}: path")
+    ax_path.legend(fontsize=8, loc="upper right")
+    ax_path.grid(alpha=0.3)
+    ax_q = fig.add_subplot(gs[0, 1])
+    q = result.leg_lengths
+    for i in range(3):
+        ax_q.plot(t, q[:, i], lw=1.2, color=f"C{i}", label=f"leg {i + 1}")
+    for i, (lo, hi) in enumerate(robot.stroke):
+        for v in (lo, hi):
+            ax_q.axhline(v, color=f"C{i}", lw=0.6, ls=":")
+    ax_q.set_ylabel("q [length]")
+    ax_q.set_title("leg lengths (dotted: strokes)")
+    ax_f = fig.add_subplot(gs[1, 1], sharex=ax_q)
+    f = result.force
+    for i in range(3):
+        ax_f.plot(t, f[:, i], lw=1.1, label=f"τ{i + 1}")
+    ax_f.axhline(0.0, color="0.6", lw=0.6)
+    ax_f.set_ylabel("force [force]")
+    ax_f.set_title("actuator forces")
+    ax_e = fig.add_subplot(gs[2, 1], sharex=ax_q)
+    ke, pe = result.kinetic_energy, result.potential_energy
+    ax_e.plot(t, ke, lw=1.2, label="kinetic")
+    ax_e.plot(t, pe, lw=1.2, label="potential")
+    ax_e.plot(t, ke + pe, lw=1.2, color="k", ls="--", label="total")
+    ax_e.set_ylabel("energy [force·length]")
+    ax_e.set_xlabel("t [s]")
+    ax_e.set_title("energy")
+    for ax in (ax_q, ax_f, ax_e):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
+    return _finish(fig, path)
+
+
+def run(
+    result: Any,
+    path: str | None = None,
+    *,
+    robot: Robot | None = None,
+    title: str | None = None,
+) -> Figure:
+    """The picture of a run, the one ``rpr3 run`` and ``rpr3 demo`` write for it.
+
+    ``result``: what ``rpr3.run_scenario`` or ``rpr3.run_file`` returns (a ``ScenarioResult``),
+    ``rpr3.clik`` (a ``ClikResult``) or ``rpr3.simulate`` (a ``Trajectory``). The figure by
+    kind of run:
+
+    - CLIK (a ``ClikResult``; a ``ScenarioResult`` without actuator forces: the ``clik-*``
+      scenarios and run files with a ``clik-*`` law): :func:`clik_figure`, the pose error
+      (x, y, φ) and det J_A against time, the stop marked when the inverse law stopped at a
+      singularity;
+    - control (a ``ScenarioResult`` with forces): :func:`control_figure`, the path with the
+      mechanism at the start and the end, the joint and pose errors and the actuator forces;
+    - free or forced motion (a ``Trajectory``): the path with the mechanism at the start and
+      the end, the leg lengths against their strokes, the actuator forces and the energies.
+
+    ``robot``: the design the run was made on (drawn as the mechanism; default the reference
+    design; for a run file, ``rpr3.load_run(path).robot``). ``title``: default the scenario's
+    or run file's name (``"CLIK"``, ``"simulation"`` for the other kinds). Returns the
+    matplotlib ``Figure``; given ``path``, also writes it there as a PNG (120 dpi).
+
+    Raises TypeError when ``result`` is not a run result or ``robot`` not an ``rpr3.Robot``,
+    ImportError without matplotlib, OSError when ``path`` cannot be written.
+    """
+    kind = _run_kind(result)
+    robot_ = _run_robot(robot)
+    name = getattr(result, "name", None)
+    if title is None:
+        title = name or {"clik": "CLIK", "control": "control", "simulation": "simulation"}[kind]
+    if kind == "clik":
+        return clik_figure(result, title=str(title), path=path)
+    if kind == "control":
+        return control_figure(result, robot_, title=str(title), path=path)
+    return _simulation_figure(result, robot_, str(title), path)
+
+
+def _positive(
+    name: str, value: Any, *, integer: bool = False, high: float = math.inf, low: int = 1
+) -> Any:
+    """``value`` when it is a finite number in (0, ``high``] (with ``integer``: an integer in
+    ``low``..``high``), else ``ValueError`` naming ``name`` (``TypeError`` for a value that is
+    not a number)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        kind = "an integer" if integer else "a number"
+        raise TypeError(f"{name} must be {kind}, got {type(value).__name__}")
+    if integer and not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+    inside = low <= value <= high if integer else math.isfinite(value) and 0 < value <= high
+    if not inside:
+        rng = f"in {low}..{high:g}" if integer else f"in (0, {high:g}]"
+        raise ValueError(f"{name} must be {rng}, got {value!r}")
+    return int(value) if integer else float(value)
+
+
+def _frame_indices(
+    t: np.ndarray, fps: float, every: int | None, duration: float | None, max_frames: int
+) -> np.ndarray:
+    """The sample drawn in each frame (see :func:`animate`); ValueError when ``every`` or
+    ``duration`` asks for more than ``max_frames`` frames."""
+    n = len(t)
+    if every is not None:
+        idx = np.arange(0, n, min(every, n))
+        if idx[-1] != n - 1:
+            idx = np.append(idx, n - 1)
+        if len(idx) > max_frames:
+            raise ValueError(
+                f"every: {every} gives {len(idx)} frames of {n} samples, more than "
+                f"max_frames = {max_frames} (raise every or max_frames)"
+            )
+        return idx
+    span = float(t[-1] - t[0])
+    if duration is not None:
+        k = max(2, int(round(duration * fps)))
+        if k > max_frames:
+            raise ValueError(
+                f"duration: {duration:g} s at {fps:g} fps is {k} frames, more than "
+                f"max_frames = {max_frames} (shorten duration, lower fps or raise max_frames)"
+            )
+    else:
+        k = min(max(2, math.ceil(span * fps - 1e-9) + 1), max_frames)
+    times = np.linspace(float(t[0]), float(t[-1]), k)
+    i = np.clip(np.searchsorted(t, times), 1, max(n - 1, 1))
+    if n == 1:
+        return np.zeros(k, dtype=int)
+    left = times - t[i - 1] <= t[i] - times
+    return np.where(left, i - 1, i)
+
+
+def _check_writable(path: str) -> None:
+    """OSError now, before the frames are drawn, when ``path`` cannot be written."""
+    import pathlib
+
+    p = pathlib.Path(path)
+    existed = p.exists()
+    with open(p, "ab"):
+        pass
+    if not existed:
+        p.unlink()
+
+
+@contextlib.contextmanager
+def _static_background(fig: Figure, ax: Axes, keep: Sequence[Any]) -> Iterator[None]:
+    """While in the block, ``fig`` is its first drawing as one image (``figimage``) under the
+    artists drawn after it and ``keep``: every other artist of ``ax`` and the figure's
+    background hidden, so that a frame draws only what moves (the base, the paths, the ticks,
+    the legend and the title once, not once per frame). Restored on exit."""
+    fig.canvas.draw()
+    background = np.asarray(fig.canvas.buffer_rgba()).copy()  # type: ignore[attr-defined]
+    hidden = [a for a in (fig.patch, *ax.get_children()) if a not in keep and a.get_visible()]
+    for a in hidden:
+        a.set_visible(False)
+    image = fig.figimage(background, 0, 0, origin="upper", zorder=-1)
+    try:
+        yield
+    finally:
+        image.remove()
+        for a in hidden:
+            a.set_visible(True)
+
+
+def animate(
+    result: Any,
+    path: str | None = None,
+    *,
+    robot: Robot | None = None,
+    fps: float = 20.0,
+    every: int | None = None,
+    duration: float | None = None,
+    max_frames: int = 240,
+    dpi: float = 80.0,
+    title: str | None = None,
+) -> FuncAnimation:
+    """The mechanism drawn over time from a run's poses: an animation, written as a GIF or an
+    MP4 when given ``path``.
+
+    ``result``: a run result as for :func:`run` (``Trajectory``, ``ClikResult``,
+    ``ScenarioResult``). Each frame draws the mechanism (:func:`draw_mechanism`) at one sample,
+    over the base, the platform's whole path (grey), its path so far (blue) and, when the run
+    has one, the reference x_d (red, dashed; its current point a cross); a label gives the
+    time, the pose (x, y, φ) and the leg lengths q. ``robot``: the design the run was made on (default the reference
+    design).
+
+    Which samples are drawn, played at ``fps`` frames per second (default 20; at most 100):
+
+    - by default, real time: the run's span at ``fps``, ``ceil(span · fps) + 1`` frames evenly
+      spread from the first sample to the last (each the nearest sample), at most
+      ``max_frames`` (default 240; a longer run is spread over ``max_frames`` frames and plays
+      faster than real time);
+    - ``duration`` (s): an animation that long, ``round(duration · fps)`` frames spread over
+      the run;
+    - ``every``: every ``every``-th sample, and the last one.
+
+    ``every`` and ``duration`` exclude each other; either asking for more than ``max_frames``
+    (at most 10 000) frames is a ValueError. ``dpi`` (default 80) sets the written frames'
+    size: the figure is 5.6 × 5.2 in, 448 × 416 pixels at 80 dpi. The reference design's
+    ``clik-test3`` (4.05 s, 82 frames) makes a GIF of about 0.5 MB.
+
+    ``path``: ``*.gif`` (matplotlib's Pillow writer; Pillow comes with matplotlib) or ``*.mp4``
+    (matplotlib's ffmpeg writer: needs the ``ffmpeg`` program); ``None`` writes nothing.
+    Returns the ``matplotlib.animation.FuncAnimation``, written when ``path`` is given; show it
+    in a notebook with ``IPython.display.HTML(anim.to_jshtml())`` or save it again with
+    ``anim.save(…)``.
+
+    Raises TypeError when ``result`` is not a run result, ``robot`` not an ``rpr3.Robot`` or an
+    option not a number; ValueError for a bad option (naming it: ``fps``, ``every``,
+    ``duration``, ``max_frames``, ``dpi``, ``path`` not ending in ``.gif`` or ``.mp4``) or a
+    result without samples; ImportError without matplotlib; OSError when ``path`` cannot be
+    written (checked before the frames are drawn), FileNotFoundError (an OSError) naming the
+    writer for an MP4 without the ffmpeg program.
+    """
+    kind = _run_kind(result)
+    robot_ = _run_robot(robot)
+    fps_ = _positive("fps", fps, high=100.0)
+    every_ = None if every is None else _positive("every", every, integer=True, high=math.inf)
+    duration_ = None if duration is None else _positive("duration", duration)
+    max_frames_ = _positive("max_frames", max_frames, integer=True, high=_MAX_FRAMES, low=2)
+    dpi_ = _positive("dpi", dpi, high=1000.0)
+    if every_ is not None and duration_ is not None:
+        raise ValueError("every, duration: give one of them (every samples, or a duration)")
+    writer_name = None
+    if path is not None:
+        import os
+
+        if not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"path must be a str or a path, got {type(path).__name__}")
+        path = os.fspath(path)
+        suffix = os.path.splitext(path)[1].lower()
+        if suffix not in _ANIMATION_WRITERS:
+            raise ValueError(f"path must end in .gif or .mp4, got {path!r}")
+        writer_name = _ANIMATION_WRITERS[suffix]
+    t = np.asarray(result.t)
+    if len(t) == 0:
+        raise ValueError("result has no samples to animate")
+    plt = _pyplot()
+    from matplotlib import animation
+
+    if writer_name is not None and not animation.writers.is_available(writer_name):
+        # The missing program, as subprocess reports it: FileNotFoundError.
+        raise FileNotFoundError(
+            f"path {path!r}: matplotlib's {writer_name!r} animation writer is not available"
+            + (" (install the ffmpeg program, or write a .gif)" if writer_name == "ffmpeg" else "")
+        )
+    if path is not None:
+        _check_writable(path)
+    idx = _frame_indices(t, fps_, every_, duration_, max_frames_)
+    pose = np.asarray(result.pose)
+    legs = getattr(result, "leg_lengths", None)
+    q = np.asarray(legs)[idx] if legs is not None else robot_.inverse_kinematics(pose[idx])
+    ref = np.asarray(result.reference) if kind != "simulation" else None
+    name = getattr(result, "name", None)
+    if title is None:
+        title = name or {"clik": "CLIK", "control": "control", "simulation": "simulation"}[kind]
+    outcome = getattr(result, "outcome", None)
+
+    fig, ax = plt.subplots(figsize=(5.6, 5.2), dpi=dpi_)
+    pts = [robot_.base, *(_platform_anchors(robot_, p) for p in pose[np.unique(idx)])]
+    allp = np.vstack(pts)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    m = 0.08 * float(max(hi - lo)) + 1e-9
+    _draw_base(ax, robot_.base)
+    if ref is not None and len(ref):
+        ax.plot(ref[:, 0], ref[:, 1], color="tab:red", ls="--", lw=1.0, label="reference x_d")
+    ax.plot(pose[:, 0], pose[:, 1], color="0.7", lw=0.8, label="platform path")
+    (trail,) = ax.plot([], [], color="tab:blue", lw=1.4, label="path so far")
+    (target,) = ax.plot([], [], "x", color="tab:red", ms=7, mew=1.8, zorder=6)
+    label = ax.text(
+        0.02,
+        0.98,
+        "",
+        transform=ax.transAxes,
+        va="top",
+        ha="left",
+        fontsize=8,
+        family="monospace",
+        bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.8"},
+        zorder=7,
+    )
+    ax.set_xlim(lo[0] - m, hi[0] + m)
+    ax.set_ylim(lo[1] - m, hi[1] + m)
+    heading = str(title) if not outcome else f"{title}: {outcome}"
+    _frame(ax, heading if len(heading) <= 60 else heading[:57] + "…")
+    ax.title.set_fontsize(9)
+    ax.legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    drawn: list[Any] = []
+
+    def update(k: int) -> list[Any]:
+        for a in drawn:
+            a.remove()
+        drawn.clear()
+        i = int(idx[k])
+        before = set(ax.get_children())
+        draw_mechanism(ax, robot_, pose[i], color="tab:blue", base=False)
+        drawn.extend(a for a in ax.get_children() if a not in before)
+        trail.set_data(pose[: i + 1, 0], pose[: i + 1, 1])
+        if ref is not None and len(ref):
+            target.set_data([ref[i, 0]], [ref[i, 1]])
+        x, qk = pose[i], q[k]
+        label.set_text(
+            f"t = {t[i]:.2f} s\n"
+            f"x = ({x[0]:.2f}, {x[1]:.2f}), φ = {math.degrees(x[2]):.1f}°\n"
+            f"q = ({qk[0]:.2f}, {qk[1]:.2f}, {qk[2]:.2f})"
+        )
+        return [*drawn, trail, target, label]
+
+    if path is not None:
+        # The writer's own loop: one draw per frame (Animation.save draws each frame thrice).
+        writer: Any = (
+            animation.PillowWriter if writer_name == "pillow" else animation.FFMpegWriter
+        )(fps=fps_)
+        try:
+            with (
+                _static_background(fig, ax, keep=(trail, target, label)),
+                writer.saving(fig, path, dpi_),
+            ):
+                for k in range(len(idx)):
+                    update(k)
+                    writer.grab_frame()
+        except BaseException:
+            plt.close(fig)
+            raise
+    anim = animation.FuncAnimation(
+        fig, update, frames=len(idx), interval=1000.0 / fps_, repeat=False, cache_frame_data=False
+    )
+    if path is not None:
+        fig.canvas.draw()  # the animation's first draw (frame 0): it counts as rendered
+    return anim

@@ -1140,6 +1140,31 @@ target(
     ),
 )
 target(PL + "scenario_figure", args(RESULT, st.one_of(st.none(), robot_like()), min_args=1))
+target(
+    PL + "run",
+    args(
+        RESULT,
+        st.one_of(st.none(), st.just(Fx("new_png")), st.sampled_from([Fx("directory")])),
+        min_args=1,
+    ),
+    kw(robot=st.one_of(st.none(), robot_like()), title=st.one_of(st.text(max_size=5), JUNK)),
+)
+target(  # paths that write nothing (a GIF takes seconds): the checks before the frames
+    PL + "animate",
+    args(
+        RESULT,
+        st.one_of(st.none(), st.sampled_from([Fx("directory"), Fx("missing_file"), "x.avi"])),
+        min_args=1,
+    ),
+    kw(
+        robot=st.one_of(st.none(), robot_like()),
+        fps=real_or_junk,
+        every=ints_or_junk,
+        duration=real_or_junk,
+        max_frames=ints_or_junk,
+        dpi=real_or_junk,
+    ),
+)
 
 # Known failures in code this suite does not own (reported to its owner), else empty.
 XFAIL: dict[str, str] = {}
