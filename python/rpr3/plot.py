@@ -10,6 +10,9 @@ returns the matplotlib ``Figure`` and, given ``path``, also writes it as a PNG t
   singularity-free regions; :func:`conditioning_map`: the conditioning measure over it.
 - :func:`assembly_modes`: every assembly mode of given leg lengths, drawn as the mechanism.
 - :func:`mode_change`: a non-singular assembly-mode change found by ``Robot.mode_changes``.
+- :func:`run`: the picture of any run result (``ScenarioResult``, ``ClikResult``,
+  ``Trajectory``), the one ``rpr3 run`` writes; :func:`animate`: the mechanism over time, as a
+  GIF or an MP4 (``rpr3 run … --animate``).
 
 >>> import rpr3, rpr3.plot
 >>> fig = rpr3.plot.figure_2_1()          # doctest: +SKIP
@@ -731,8 +734,8 @@ def animate(
     ``ScenarioResult``). Each frame draws the mechanism (:func:`draw_mechanism`) at one sample,
     over the base, the platform's whole path (grey), its path so far (blue) and, when the run
     has one, the reference x_d (red, dashed; its current point a cross); a label gives the
-    time, the pose (x, y, φ) and the leg lengths q. ``robot``: the design the run was made on (default the reference
-    design).
+    time, the pose (x, y, φ) and the leg lengths q. ``robot``: the design the run was made on
+    (default the reference design).
 
     Which samples are drawn, played at ``fps`` frames per second (default 20; at most 100):
 
@@ -747,7 +750,7 @@ def animate(
     ``every`` and ``duration`` exclude each other; either asking for more than ``max_frames``
     (at most 10 000) frames is a ValueError. ``dpi`` (default 80) sets the written frames'
     size: the figure is 5.6 × 5.2 in, 448 × 416 pixels at 80 dpi. The reference design's
-    ``clik-test3`` (4.05 s, 82 frames) makes a GIF of about 0.5 MB.
+    ``clik-test3`` (4.05 s, 82 frames) makes a GIF of about 0.45 MB.
 
     ``path``: ``*.gif`` (matplotlib's Pillow writer; Pillow comes with matplotlib) or ``*.mp4``
     (matplotlib's ffmpeg writer: needs the ``ffmpeg`` program); ``None`` writes nothing.
