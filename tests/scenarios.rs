@@ -565,3 +565,91 @@ fn readme_findings_are_the_measured_numbers() {
     printed("limited: peak error", lim.summary.peak_error, 3.29, 0.01);
     printed("limited: final error", lim.summary.final_error, 3e-4, 1e-4);
 }
+
+/// Outcomes with meaning: every report scenario's verdict, and runs that end without reaching
+/// their reference, in another assembly mode, or early. Each verdict is read again here from
+/// the run's own arrays (final pose error against the tolerance, the sign of det J_A at the
+/// final pose and at the reference's, the leg lengths) rather than trusted.
+#[test]
+fn verdicts_tell_reached_not_reached_mode_changed_and_stopped() {
+    use rpr3_core::reference::Constant;
+    use rpr3_core::{ClikOutcome, ClikSettings, Pose, Verdict, clik};
+    let r = Robot::reference();
+    let tol = 1e-4 * r.length_scale();
+    for name in rpr3_core::scenario::SCENARIOS {
+        let res = run(name, ScenarioOptions::default());
+        assert_eq!(res.tolerance, tol);
+        if name == "clik-test3" {
+            // The inverse law stops at the singularity (the report's finding).
+            assert!(res.outcome.starts_with("singular"), "{}", res.outcome);
+            assert_eq!(res.verdict, Verdict::Stopped, "{name}");
+        } else {
+            assert_eq!(res.outcome, "completed", "{name}");
+            assert!(
+                res.summary.final_error <= tol,
+                "{name}: {}",
+                res.summary.final_error
+            );
+            assert_eq!(res.verdict, Verdict::Reached, "{name}");
+        }
+    }
+    // The tolerance is the user's: below clik-test2's final tracking error it is not reached.
+    let strict = run(
+        "clik-test2",
+        ScenarioOptions {
+            tolerance: Some(1e-6),
+            ..Default::default()
+        },
+    );
+    assert!(strict.summary.final_error > 1e-6);
+    assert_eq!(strict.verdict, Verdict::NotReached);
+    // An unreachable target: the damped law runs its 10 s to the end ("completed") far from
+    // it (the inverse law stops at a singularity on the way, the transpose law diverges).
+    let far = Pose::new(300.0, 300.0, 0.0);
+    let damped = ClikSettings {
+        law: ClikLaw::Damped,
+        ..Default::default()
+    };
+    let run_far = clik(&r, &Constant(far), &damped).unwrap();
+    assert_eq!(run_far.outcome, ClikOutcome::Completed);
+    let end = *run_far.estimate.last().unwrap();
+    assert!((far - end).rows(0, 2).norm() > 10.0);
+    let (d_end, d_far) = (
+        r.singularity_det(&end).unwrap(),
+        r.singularity_det(&far).unwrap(),
+    );
+    let expected = if d_end * d_far < 0.0 {
+        Verdict::ModeChanged
+    } else {
+        Verdict::NotReached
+    };
+    assert_eq!(run_far.verdict, expected);
+    // The other assembly mode of a pose's leg lengths as the reference: CLIK (transpose law,
+    // which never stops at a singularity) drives the legs to them from home and settles in
+    // home's mode: the legs agree, the pose is the mirrored one.
+    let x = Pose::new(58.0, 33.0, 0.35);
+    let q = r.leg_lengths(&x);
+    let other = r
+        .assembly_modes(&q)
+        .unwrap()
+        .into_iter()
+        .map(|m| m.pose)
+        .find(|p| (p[2] - x[2]).abs() > 1e-3)
+        .unwrap();
+    let settings = ClikSettings {
+        law: ClikLaw::Transpose,
+        gain: 20.0 * Mat3::identity(),
+        duration: 20.0,
+        ..Default::default()
+    };
+    let mirrored = clik(&r, &Constant(other), &settings).unwrap();
+    assert_eq!(mirrored.outcome, ClikOutcome::Completed);
+    let end = *mirrored.estimate.last().unwrap();
+    assert!((r.leg_lengths(&end) - q).norm() < tol, "{end:?}");
+    assert!((end - other).norm() > 1.0);
+    assert_eq!(mirrored.verdict, Verdict::ModeChanged);
+    // A run that stops early is stopped, whatever its error.
+    let stopped = run("clik-test3", ScenarioOptions::default());
+    assert!(stopped.summary.final_error < 1.0);
+    assert_eq!(stopped.verdict.exit_code(), 5);
+}

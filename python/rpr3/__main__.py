@@ -31,6 +31,7 @@ import math
 import pathlib
 import sys
 import time
+from typing import Any
 
 import numpy as np
 
@@ -566,7 +567,8 @@ _SCENARIO_OPTIONS = (
 def cmd_run(args: argparse.Namespace) -> int:
     """``rpr3 run SCENARIO|FILE.toml``: one scenario with the overrides of ``args`` (or a run file),
     its summary printed, its picture and log under ``--out``, served live with ``--live``;
-    returns the exit status 0. Raises what the calls it makes raise (ValueError for bad
+    returns the run's exit status (``ScenarioResult.exit_code``: 0 reached, 3 not reached, 4
+    another assembly mode, 5 stopped). Raises what the calls it makes raise (ValueError for bad
     arguments, OSError for files, an rpr3.Error subclass for a numerical failure); ``main`` turns
     them into exit status 1.
     """
@@ -586,7 +588,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.at is not None:
         kw["at"] = tuple(args.at)
     r = rpr3.run_scenario(args.scenario, robot, **kw)
-    print(f"{r.name}: {len(r)} samples, {r.outcome}")
+    print(f"{r.name}: {len(r)} samples, {r.outcome}; {_verdict_line(r)}")
     for k, v in r.summary.items():
         print(f"  {k:24s} {_fmt(v)}")
     if getattr(args, "live", False):
@@ -600,12 +602,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     elif args.animate:
         stem = args.scenario + "".join(f"-{k}{v}" for k, v in kw.items() if k != "at")
         print(f"wrote {_write_animation(r, robot, pathlib.Path(f'{stem}.{args.animate}'))}")
-    return 0
+    return r.exit_code
 
 
 def cmd_run_file(args: argparse.Namespace) -> int:
     """``rpr3 run FILE.toml``: the run file, its summary printed, its outputs under ``--out``
-    (default the current folder); returns the exit status 0. Raises ValueError when scenario
+    (default the current folder); returns the run's exit status (as ``cmd_run``). Raises
+    ValueError when scenario
     options are given with a run file. Raises what the calls it makes raise (ValueError for bad
     arguments, OSError for files, an rpr3.Error subclass for a numerical failure); ``main`` turns
     them into exit status 1.
@@ -624,7 +627,10 @@ def cmd_run_file(args: argparse.Namespace) -> int:
     robot = None if args.robot is None else load_robot(args)
     run = rpr3.load_run(args.scenario, robot)
     r = run.run()
-    print(f"{run.name} ({run.law}, robot {run.robot_source}): {len(r)} samples, {r.outcome}")
+    print(
+        f"{run.name} ({run.law}, robot {run.robot_source}): {len(r)} samples, {r.outcome}; "
+        f"{_verdict_line(r)}"
+    )
     for k, v in r.summary.items():
         print(f"  {k:24s} {_fmt(v)}")
     written = write_outputs(run, r, args.out or ".")
@@ -636,7 +642,18 @@ def cmd_run_file(args: argparse.Namespace) -> int:
         written.append(_write_animation(r, run.robot, path))
     if written:
         print(f"wrote {', '.join(str(p) for p in written)}")
-    return 0
+    return r.exit_code
+
+
+def _verdict_line(r: Any) -> str:
+    """The verdict of a run result in words, with its tolerance [length]."""
+    words = {
+        "reached": "reached its reference",
+        "not-reached": "did NOT reach its reference",
+        "stopped": "STOPPED early",
+        "mode-changed": "ended in ANOTHER assembly mode than its reference",
+    }[r.verdict]
+    return f"{r.verdict}: {words} (final error {r.summary['final_error']:.3g}, tolerance {r.tolerance:.3g})"
 
 
 def cmd_list(_args: argparse.Namespace) -> int:
@@ -648,9 +665,9 @@ def cmd_list(_args: argparse.Namespace) -> int:
 
 def cmd_ik(args: argparse.Namespace) -> int:
     """``rpr3 ik X Y PHI``: print the leg lengths, joint angles [deg] and det J_A of the pose in
-    ``args``; returns 0. Raises what the calls it makes raise (ValueError for bad arguments,
-    OSError for files, an rpr3.Error subclass for a numerical failure); ``main`` turns them into
-    exit status 1.
+    ``args``; returns 0, or 3 when the leg lengths are outside the strokes. Raises what the calls
+    it makes raise (ValueError for bad arguments, OSError for files, an rpr3.Error subclass for a
+    numerical failure); ``main`` turns them into exit status 1.
     """
     robot = load_robot(args)
     x = np.array([args.x, args.y, args.phi])
@@ -662,12 +679,13 @@ def cmd_ik(args: argparse.Namespace) -> int:
     print(f"alpha  = {np.round(np.degrees(a['alpha']), 4)} deg")
     print(f"gamma  = {np.round(np.degrees(a['gamma']), 4)} deg")
     print(f"det J_A = {robot.singularity_det(x):.6g}, conditioning {robot.conditioning(x):.4f}")
-    return 0
+    return 0 if robot.within_strokes(q) else 3
 
 
 def cmd_fk(args: argparse.Namespace) -> int:
     """``rpr3 fk Q1 Q2 Q3 [--all] [--guess X Y PHI]``: print the direct kinematics (Newton) or every
-    assembly mode of the leg lengths in ``args``; returns 0. Raises what the calls it makes raise
+    assembly mode of the leg lengths in ``args``; returns 0, or 1 when ``--all`` finds no mode
+    (as Newton's NoSolutionError does). Raises what the calls it makes raise
     (ValueError for bad arguments, OSError for files, an rpr3.Error subclass for a numerical
     failure); ``main`` turns them into exit status 1.
     """
@@ -678,10 +696,23 @@ def cmd_fk(args: argparse.Namespace) -> int:
         print(f"{len(modes)} assembly modes:")
         for m in modes:
             print(f"  {np.round(m, 6)}  det J_A {robot.singularity_det(m):+.4g}")
+        if len(modes) == 0:
+            print(f"rpr3 fk: error: no pose realises the leg lengths {q.tolist()}", file=sys.stderr)
+            return 1
         return 0
     pose, it, res = robot.forward_kinematics(q, guess=args.guess, return_info=True)
     print(f"pose = {np.round(pose, 9)}  ({it} Newton iterations, residual {res:.1e})")
     return 0
+
+
+EXIT_STATUS = """exit status:
+  0  success: the run reached its reference; the answer was found (inside the strokes)
+  1  error: a bad argument or file, or a numerical failure (no solution, no convergence)
+  2  usage: an unknown command or option
+  3  the run ran to its end but did not reach its reference within its tolerance;
+     `ik`: the pose's leg lengths are outside the strokes
+  4  the run ended in another assembly mode than its reference
+  5  the run stopped early (a leg left its stroke, a singularity, a numerical failure)"""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -691,6 +722,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="rpr3",
         description="The planar 3-RPR manipulator: the report's scenarios, logs and pictures.",
+        epilog=EXIT_STATUS,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     common = common_options()
     sub = p.add_subparsers(dest="command")
@@ -759,9 +792,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """The ``rpr3`` command: parse ``argv`` (default ``sys.argv[1:]``), run the subcommand and
-    return its exit status: 0, 1 for an error (ValueError, OSError, rpr3.Error: printed as ``rpr3
-    NAME: error: …``), 2 for bad usage (argparse). Raises SystemExit only through argparse
-    (``--help``, a usage error).
+    return its exit status (``EXIT_STATUS``): 0 success, 1 for an error (ValueError, OSError,
+    rpr3.Error: printed as ``rpr3 NAME: error: …``), 2 for bad usage (argparse), 3–5 for a run
+    that did not reach its reference, ended in another assembly mode or stopped early. Raises
+    SystemExit only through argparse (``--help``, a usage error).
     """
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -838,6 +838,16 @@ class ClikResult:
     def outcome(self) -> Literal["completed", "singular", "diverged"]:
         """ "completed", "singular" (the inverse law met a singular J_A) or "diverged"."""
     @property
+    def verdict(self) -> Literal["reached", "not-reached", "stopped", "mode-changed"]:
+        """How the run ended as a success or not: "reached" (its final pose within the tolerance of
+        the reference's), "not-reached", "stopped" (``outcome`` says why) or "mode-changed" (it
+        ended in another assembly mode than the reference's). The command's exit status follows
+        it (docs/errors.md).
+        """
+    @property
+    def ok(self) -> bool:
+        """True when ``verdict == "reached"``."""
+    @property
     def stopped_at(self) -> float | None:
         """The time [s] the run stopped early, or None."""
     def __len__(self) -> int:
@@ -874,6 +884,7 @@ def clik(
     method: Literal["euler", "rk4"] = "euler",
     start: _ArrayLike | None = None,
     singularity_threshold: float = 1e-3,
+    tolerance: float | None = None,
 ) -> ClikResult:
     """Closed-loop inverse kinematics (docs/model.md §6): integrate x̂ so that f(x̂) tracks q_d(t) =
     f(x_d(t)). ``reference``: an rpr3.Reference, a callable t -> pose, or a (3,) pose. ``law``:
@@ -881,7 +892,9 @@ def clik(
     default 1); ``damping``: k of the damped law; ``dt``, ``duration`` [s]; ``method``: "euler" |
     "rk4"; ``start``: x̂(0) (default the home pose). The inverse law stops with ``outcome ==
     "singular"`` where J_A(x̂) is singular (``singularity_threshold`` on the conditioning, or a
-    sign change of det J_A); a run that blows up stops with "diverged". Returns a ClikResult.
+    sign change of det J_A); a run that blows up stops with "diverged". ``tolerance``: the final
+    pose error [length] within which the run has reached its reference (``verdict``; default
+    1e-4 × ``robot.length_scale``). Returns a ClikResult.
     Raises ValueError for bad settings (at most 10⁷ steps); an exception raised by a callable
     reference propagates.
     """
@@ -1061,6 +1074,23 @@ class ScenarioResult:
     def outcome(self) -> str:
         """ "completed", or why the run stopped early."""
     @property
+    def verdict(self) -> Literal["reached", "not-reached", "stopped", "mode-changed"]:
+        """How the run ended as a success or not: "reached" (its final pose within the tolerance of
+        the reference's), "not-reached", "stopped" (``outcome`` says why) or "mode-changed" (it
+        ended in another assembly mode than the reference's). The command's exit status follows
+        it (docs/errors.md).
+        """
+    @property
+    def ok(self) -> bool:
+        """True when ``verdict == "reached"``."""
+    @property
+    def tolerance(self) -> float:
+        """The verdict's tolerance on the final pose error ‖(x̃, ỹ, ℓ φ̃)‖ [length]."""
+    @property
+    def exit_code(self) -> int:
+        """The ``rpr3`` command's exit status for this verdict: 0 reached, 3 not reached, 4 another
+        assembly mode, 5 stopped."""
+    @property
     def summary(self) -> _Summary:
         """``final_error``, ``peak_error`` (‖(x̃, ỹ, ℓ φ̃)‖ [length], ℓ = platform_radius),
         ``settling_time`` [s] (to 1 % of the initial error; None if it never settles or starts at
@@ -1152,12 +1182,14 @@ def run_scenario(
     kv: float | None = None,
     force_limit: float | None = None,
     model: Robot | None = None,
+    tolerance: float | None = None,
 ) -> ScenarioResult:
     """Run a named scenario of the report (see ``scenarios()``) on ``robot`` (default: the reference
     design), with optional overrides: ``law``, ``gain`` [1/s], ``damping``, ``dt``, ``duration``
     [s], ``method`` ("euler" | "rk4"), ``at`` ((x, y) [length] of clik-test3), ``kp`` [1/s²],
     ``kv`` [1/s], ``force_limit`` [force], ``model`` (the controller's robot, for a mismatch
-    study). Returns a ScenarioResult. Raises ValueError for an unknown name or an override that
+    study), ``tolerance`` [length] (the verdict's, default 1e-4 × ``robot.length_scale``).
+    Returns a ScenarioResult. Raises ValueError for an unknown name or an override that
     does not apply or is out of range.
     """
 

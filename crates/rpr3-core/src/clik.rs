@@ -10,6 +10,7 @@ use crate::kinematics::check_finite;
 use crate::math::{Mat3, Pose, Vec3};
 use crate::reference::Reference;
 use crate::robot::Robot;
+use crate::verdict::Verdict;
 
 /// The CLIK law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,6 +59,9 @@ pub struct ClikSettings {
     pub singularity_threshold: f64,
     /// Initial estimate (default: the robot's home pose).
     pub start: Option<Pose>,
+    /// The final pose error (length units) within which the run has reached its reference
+    /// ([`ClikRun::verdict`]; default [`Verdict::default_tolerance`]).
+    pub tolerance: Option<f64>,
 }
 
 impl Default for ClikSettings {
@@ -71,6 +75,7 @@ impl Default for ClikSettings {
             integrator: ClikIntegrator::Euler,
             singularity_threshold: 1e-3,
             start: None,
+            tolerance: None,
         }
     }
 }
@@ -115,6 +120,9 @@ pub struct ClikRun {
     pub det_jacobian: Vec<f64>,
     /// How it ended.
     pub outcome: ClikOutcome,
+    /// Whether it reached the reference's final pose within the settings' tolerance (in its
+    /// assembly mode), or stopped early ([`Verdict::judge`]).
+    pub verdict: Verdict,
 }
 
 /// Invalid CLIK settings.
@@ -203,6 +211,11 @@ pub fn clik(
             ),
         );
     }
+    if let Some(tol) = settings.tolerance {
+        if !(tol.is_finite() && tol > 0.0) {
+            return bad("tolerance", format!("must be finite and > 0, got {tol}"));
+        }
+    }
     let start = settings.start.unwrap_or_else(|| robot.home_pose());
     if check_finite("start", &start).is_err() {
         return bad("start", "must be finite".into());
@@ -228,6 +241,7 @@ pub fn clik(
         pose_error: Vec::with_capacity(steps + 1),
         det_jacobian: Vec::with_capacity(steps + 1),
         outcome: ClikOutcome::Completed,
+        verdict: Verdict::Stopped,
     };
     // q_d and q̇_d from the reference.
     let joint_ref = |t: f64| -> (Pose, Vec3, Vec3) {
@@ -323,6 +337,10 @@ pub fn clik(
                 break;
             }
         }
+    }
+    if let (Some(x), Some(xd)) = (run.estimate.last(), run.reference.last()) {
+        let stopped = run.outcome != ClikOutcome::Completed;
+        run.verdict = Verdict::judge(robot, stopped, x, xd, settings.tolerance);
     }
     Ok(run)
 }

@@ -63,6 +63,7 @@ pub mod scenario;
 pub mod simulate;
 pub mod singularity;
 pub mod state;
+pub mod verdict;
 pub mod workspace;
 
 pub use clik::{ClikError, ClikIntegrator, ClikLaw, ClikOutcome, ClikRun, ClikSettings, clik};
@@ -89,6 +90,7 @@ pub use simulate::{
 };
 pub use singularity::{Conic, LocusGrid, SingularityCurve, SingularityLocus, singular_values3};
 pub use state::{JointState, LegState, State};
+pub use verdict::Verdict;
 pub use workspace::{
     ConstantOrientationWorkspace, OrientationIntervals, Progress, REGION_SINGULAR_CONDITIONING,
     Region, SingularityFreeRegions, WorkspaceArc, WorkspaceMap,

@@ -26,6 +26,7 @@ use crate::robot::Robot;
 use crate::simulate::{
     ForceError, ForceSampling, SimulationFailure, SimulationSettings, Trajectory, simulate,
 };
+use crate::verdict::Verdict;
 
 /// The scenario names.
 pub const SCENARIOS: [&str; 8] = [
@@ -65,6 +66,9 @@ pub struct ScenarioOptions {
     pub force_limit: Option<f64>,
     /// The controller's model when it differs from the plant (a mismatch study).
     pub model: Option<Robot>,
+    /// The final pose error (length units) within which the run has reached its reference
+    /// ([`ScenarioResult::verdict`]; default [`Verdict::default_tolerance`]).
+    pub tolerance: Option<f64>,
 }
 
 /// A scenario's summary. Errors are `‖(x̃, ỹ, ℓ·φ̃)‖` (length units, `ℓ` =
@@ -111,8 +115,31 @@ pub struct ScenarioResult {
     pub limits: Vec<LimitReport>,
     /// `completed`, or why the run stopped early.
     pub outcome: String,
+    /// Whether it reached its reference's final pose within `tolerance`, in the reference's
+    /// assembly mode, or stopped early ([`Verdict::judge`]).
+    pub verdict: Verdict,
+    /// The tolerance of the verdict (length units).
+    pub tolerance: f64,
     /// The summary.
     pub summary: Summary,
+}
+
+impl ScenarioResult {
+    /// The verdict judged again against `tolerance` (length units; `None`: the default).
+    pub fn judged(mut self, robot: &Robot, tolerance: Option<f64>) -> Self {
+        self.tolerance = tolerance.unwrap_or_else(|| Verdict::default_tolerance(robot));
+        self.verdict = match (self.pose.last(), self.reference.last()) {
+            (Some(x), Some(xd)) => Verdict::judge(
+                robot,
+                self.outcome != "completed",
+                x,
+                xd,
+                Some(self.tolerance),
+            ),
+            _ => Verdict::Stopped,
+        };
+        self
+    }
 }
 
 /// An unknown scenario or an invalid override.
@@ -175,6 +202,7 @@ pub fn run_scenario(
         ("kp", o.kp),
         ("kv", o.kv),
         ("force_limit", o.force_limit),
+        ("tolerance", o.tolerance),
     ] {
         if let Some(v) = v {
             if !(v.is_finite() && v > 0.0) {
@@ -216,7 +244,7 @@ pub fn run_scenario(
             };
             let run = clik(robot, reference.as_ref(), &settings)
                 .map_err(|e| ScenarioError(e.to_string()))?;
-            Ok(clik_result(name, robot, run))
+            Ok(clik_result(name, robot, run).judged(robot, o.tolerance))
         }
         n if n.starts_with("control-") && SCENARIOS.contains(&n) => {
             let test2 = n.contains("test2");
@@ -259,7 +287,7 @@ pub fn run_scenario(
             };
             let (sim, limits) =
                 simulate_controller(robot, &x0, &Vec3::zeros(), controller, &settings);
-            Ok(controller_result(name, robot, &reference, sim, limits))
+            Ok(controller_result(name, robot, &reference, sim, limits).judged(robot, o.tolerance))
         }
         other => Err(ScenarioError(format!(
             "unknown scenario {other:?}; known: {}",
@@ -302,10 +330,12 @@ pub fn clik_result(name: &str, robot: &Robot, run: ClikRun) -> ScenarioResult {
         force: Vec::new(),
         limits: Vec::new(),
         outcome,
+        verdict: Verdict::Stopped,
+        tolerance: 0.0,
         summary: empty_summary(),
     };
     summarise(robot, &mut r);
-    r
+    r.judged(robot, None)
 }
 
 /// A controller of [`crate::control`], as [`simulate_controller`] runs it.
@@ -396,8 +426,10 @@ pub fn controller_result(
         force: traj.force,
         limits,
         outcome,
+        verdict: Verdict::Stopped,
+        tolerance: 0.0,
         summary: empty_summary(),
     };
     summarise(robot, &mut r);
-    r
+    r.judged(robot, None)
 }

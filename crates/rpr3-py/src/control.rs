@@ -354,6 +354,18 @@ impl PyClikResult {
             core::ClikOutcome::Diverged { .. } => "diverged",
         }
     }
+    /// How the run ended as a success or not: "reached" (its final pose within the
+    /// tolerance of the reference's), "not-reached", "stopped" (``outcome`` says why) or
+    /// "mode-changed" (it ended in another assembly mode than the reference's).
+    #[getter]
+    fn verdict(&self) -> &'static str {
+        self.run.verdict.as_str()
+    }
+    /// True when ``verdict == "reached"``.
+    #[getter]
+    fn ok(&self) -> bool {
+        self.run.verdict.is_success()
+    }
     /// The time the run stopped early, or None.
     #[getter]
     fn stopped_at(&self) -> Option<f64> {
@@ -374,10 +386,11 @@ impl PyClikResult {
 /// (default the home pose). The inverse law stops with ``outcome == "singular"`` where
 /// J_A(x̂) is singular (``singularity_threshold`` on the scale-free measure, or a sign change
 /// of det J_A); a run that blows up stops with "diverged". ``dt``, ``duration`` in seconds.
-/// Returns a ClikResult. Raises ValueError for bad settings or a bad reference; the exception
+/// ``tolerance``: the final pose error (length units) within which the run has reached its
+/// reference (``verdict``; default 1e-4 × ``robot.length_scale``). Returns a ClikResult. Raises ValueError for bad settings or a bad reference; the exception
 /// of a callable reference propagates.
 #[pyfunction]
-#[pyo3(signature = (robot, reference, law="inverse", gain=None, damping=clik_defaults().damping, dt=clik_defaults().dt, duration=clik_defaults().duration, method="euler", start=None, singularity_threshold=clik_defaults().singularity_threshold), text_signature = "(robot, reference, law='inverse', gain=None, damping=1.0, dt=0.001, duration=10.0, method='euler', start=None, singularity_threshold=0.001)")]
+#[pyo3(signature = (robot, reference, law="inverse", gain=None, damping=clik_defaults().damping, dt=clik_defaults().dt, duration=clik_defaults().duration, method="euler", start=None, singularity_threshold=clik_defaults().singularity_threshold, tolerance=None), text_signature = "(robot, reference, law='inverse', gain=None, damping=1.0, dt=0.001, duration=10.0, method='euler', start=None, singularity_threshold=0.001, tolerance=None)")]
 #[allow(clippy::too_many_arguments)]
 pub fn clik(
     py: Python<'_>,
@@ -391,6 +404,7 @@ pub fn clik(
     method: &str,
     start: Option<Arr<'_>>,
     singularity_threshold: f64,
+    tolerance: Option<f64>,
 ) -> PyResult<PyClikResult> {
     let r = to_reference(py, &reference)?;
     let settings = core::ClikSettings {
@@ -408,6 +422,7 @@ pub fn clik(
             Some(s) => Some(vec3(s, "start")?),
             None => None,
         },
+        tolerance,
     };
     let run = core::clik(&robot.inner, &Shared(r.clone_ref(py)), &settings)
         .map_err(crate::errors::clik)?;
@@ -797,6 +812,29 @@ impl PyScenarioResult {
     fn outcome(&self) -> &str {
         &self.inner.outcome
     }
+    /// How the run ended as a success or not: "reached" (its final pose within ``tolerance``
+    /// of the reference's), "not-reached", "stopped" (``outcome`` says why) or
+    /// "mode-changed" (it ended in another assembly mode than the reference's).
+    #[getter]
+    fn verdict(&self) -> &'static str {
+        self.inner.verdict.as_str()
+    }
+    /// True when ``verdict == "reached"``.
+    #[getter]
+    fn ok(&self) -> bool {
+        self.inner.verdict.is_success()
+    }
+    /// The ``rpr3`` command's exit status for this verdict: 0 reached, 3 not reached, 4 another
+    /// assembly mode, 5 stopped.
+    #[getter]
+    fn exit_code(&self) -> i32 {
+        self.inner.verdict.exit_code()
+    }
+    /// The verdict's tolerance on the final pose error ‖(x̃, ỹ, ℓ φ̃)‖ (length units).
+    #[getter]
+    fn tolerance(&self) -> f64 {
+        self.inner.tolerance
+    }
     /// ``final_error``, ``peak_error`` (‖(x̃, ỹ, ℓ φ̃)‖, ℓ = platform_radius),
     /// ``settling_time`` (to 1 % of the initial error; None if it never settles or starts at
     /// zero), ``min_abs_det``, ``peak_force``, ``limits_active_fraction``.
@@ -820,10 +858,11 @@ impl PyScenarioResult {
     }
     fn __repr__(&self) -> String {
         format!(
-            "ScenarioResult({:?}, {} samples, {})",
+            "ScenarioResult({:?}, {} samples, {}, {})",
             self.inner.name,
             self.inner.t.len(),
-            self.inner.outcome
+            self.inner.outcome,
+            self.inner.verdict
         )
     }
 }
@@ -838,10 +877,12 @@ pub fn scenarios() -> Vec<&'static str> {
 /// reference design), with optional overrides: ``law``, ``gain``, ``damping``, ``dt``,
 /// ``duration``, ``method`` ("euler" | "rk4"), ``at`` ((x, y) of clik-test3), ``kp``, ``kv``,
 /// ``force_limit``, ``model`` (the controller's robot model, for a mismatch study); None
-/// keeps the scenario's own. Returns a ScenarioResult (a run that stops early says why in
-/// ``outcome``). Raises ValueError for an unknown scenario or an override out of range.
+/// keeps the scenario's own; ``tolerance``: the final pose error (length units) within which
+/// the run has reached its reference (default 1e-4 × ``robot.length_scale``). Returns a
+/// ScenarioResult (a run that stops early says why in ``outcome``; ``verdict`` says whether
+/// it succeeded). Raises ValueError for an unknown scenario or an override out of range.
 #[pyfunction]
-#[pyo3(signature = (name, robot=None, *, law=None, gain=None, damping=None, dt=None, duration=None, method=None, at=None, kp=None, kv=None, force_limit=None, model=None))]
+#[pyo3(signature = (name, robot=None, *, law=None, gain=None, damping=None, dt=None, duration=None, method=None, at=None, kp=None, kv=None, force_limit=None, model=None, tolerance=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_scenario(
     py: Python<'_>,
@@ -858,6 +899,7 @@ pub fn run_scenario(
     kv: Option<f64>,
     force_limit: Option<f64>,
     model: Option<&PyRobot>,
+    tolerance: Option<f64>,
 ) -> PyResult<PyScenarioResult> {
     let options = core::scenario::ScenarioOptions {
         law: law.map(parse_law).transpose()?,
@@ -871,6 +913,7 @@ pub fn run_scenario(
         kv,
         force_limit,
         model: model.map(|m| m.inner.clone()),
+        tolerance,
     };
     let plant = robot
         .map(|r| r.inner.clone())

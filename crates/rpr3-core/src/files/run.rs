@@ -534,6 +534,7 @@ impl RunFile {
                 integrator,
                 singularity_threshold,
                 start,
+                tolerance: None,
             })
         } else {
             let kind = match kind {
