@@ -866,9 +866,10 @@ def animate(
             animation.PillowWriter if writer_name == "pillow" else animation.FFMpegWriter
         )(fps=fps_)
         try:
+            # The writer first: its setup may round the figure's size (ffmpeg: even pixels).
             with (
-                _static_background(fig, ax, keep=(trail, target, label)),
                 writer.saving(fig, path, dpi_),
+                _static_background(fig, ax, keep=(trail, target, label)),
             ):
                 for k in range(len(idx)):
                     update(k)

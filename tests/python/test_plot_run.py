@@ -190,11 +190,18 @@ def test_the_command_draws_its_pictures_with_plot_run(monkeypatch, tmp_path):
         rpr3.run_scenario("clik-test1", duration=0.2), rpr3.Robot.reference(), tmp_path, stem
     )
     assert files == [f"{stem}.png", f"{stem}.mcap"]
+    # rpr3 demo --animate: each run's GIF beside its PNG, named in the summary's files.
+    files = cli._write_outputs(
+        rpr3.run_scenario("clik-test1", duration=0.2), rpr3.Robot.reference(), tmp_path, "a", "gif"
+    )
+    assert files == ["a.png", "a.mcap", "a.gif"]
+    assert (tmp_path / "a.gif").read_bytes()[:6] == b"GIF89a"
     from rpr3._runfile import write_outputs
 
     write_outputs(rpr3.load_run(RUN_FILE), rpr3.load_run(RUN_FILE).run(), tmp_path)
     assert calls == [
         ("ScenarioResult", f"{stem}.png"),
+        ("ScenarioResult", "a.png"),
         ("ScenarioResult", "asymmetric-waypoints.png"),
     ]
 
@@ -230,28 +237,34 @@ def test_animate_writes_a_small_gif_of_clik_test3(clik3, tmp_path):
 
 def test_animate_frames_by_every_duration_and_cap(clik_result, trajectory, tmp_path):
     from PIL import Image
+    from rpr3.plot import _frame_indices
 
-    def frames(result, **kw):
-        path = tmp_path / "a.gif"
-        rpr3.plot.animate(result, str(path), **kw)
-        with Image.open(path) as im:
-            return im.n_frames
-
-    n = len(clik_result)  # 2001 samples over 2 s
-    assert frames(clik_result, every=250) == len(range(0, n, 250))  # the last sample included
-    assert frames(clik_result, every=300) == len(range(0, n, 300)) + 1
-    assert frames(clik_result, duration=0.5, fps=10) == 5
-    assert frames(clik_result, max_frames=6) == 6  # 41 frames of real time, capped
-    assert frames(trajectory, fps=5) == 6  # 1 s at 5 fps
+    t = clik_result.t  # 2001 samples over 2 s
+    n = len(t)
+    idx = _frame_indices(t, 20.0, 250, None, 240)
+    assert idx.tolist() == list(range(0, n, 250))  # the last sample is one of them
+    idx = _frame_indices(t, 20.0, 300, None, 240)
+    assert idx.tolist() == [*range(0, n, 300), n - 1]  # the last sample added
+    idx = _frame_indices(t, 10.0, None, 0.5, 240)
+    assert idx.tolist() == [0, 500, 1000, 1500, 2000]  # 0.5 s at 10 fps, over the run
+    assert len(_frame_indices(t, 20.0, None, None, 240)) == 41  # real time, both ends
+    assert _frame_indices(t, 20.0, None, None, 6).tolist() == [0, 400, 800, 1200, 1600, 2000]
+    assert len(_frame_indices(trajectory.t, 5.0, None, None, 240)) == 6  # 1 s at 5 fps
+    # The file holds those frames, at 1/fps each.
+    path = tmp_path / "a.gif"
+    rpr3.plot.animate(clik_result, str(path), every=250, fps=10)
+    with Image.open(path) as im:
+        assert im.n_frames == len(range(0, n, 250))
+        assert im.info["duration"] == 100
 
 
 def test_animate_without_a_path_returns_the_animation(control, robot, tmp_path):
-    anim = rpr3.plot.animate(control, robot=robot, every=500)
+    anim = rpr3.plot.animate(control, robot=robot, every=1000)
     anim.save(str(tmp_path / "again.gif"), writer="pillow")
     from PIL import Image
 
     with Image.open(tmp_path / "again.gif") as im:
-        assert im.n_frames == len(range(0, len(control), 500))
+        assert im.n_frames == len(range(0, len(control), 1000))
 
 
 def test_animate_mp4_needs_ffmpeg(clik_result, tmp_path):
@@ -288,7 +301,7 @@ def test_the_command_writes_the_animation_next_to_the_picture(tmp_path):
         assert im.n_frames == 21  # 1 s at 20 fps, both ends
 
 
-def test_the_commands_animate_option():
+def test_the_commands_animate_option(capsys, tmp_path):
     import rpr3.__main__ as cli
 
     parser = cli.build_parser()
@@ -296,18 +309,18 @@ def test_the_commands_animate_option():
     assert parser.parse_args(["run", "clik-test1", "--animate", "mp4"]).animate == "mp4"
     assert parser.parse_args(["run", "clik-test1"]).animate is None
     assert parser.parse_args(["demo", "--animate"]).animate == "gif"
-    p = rpr3_cli("run", "clik-test1", "--animate", "avi", timeout=60)
-    assert p.returncode == 2 and "--animate" in p.stderr
-
-
-def test_the_command_refuses_mp4_without_ffmpeg_before_running(tmp_path):
+    with pytest.raises(SystemExit) as e:
+        parser.parse_args(["run", "clik-test1", "--animate", "avi"])
+    assert e.value.code == 2 and "--animate" in capsys.readouterr().err
     from matplotlib import animation
 
     if animation.writers.is_available("ffmpeg"):
-        pytest.skip("ffmpeg is installed")
-    p = rpr3_cli("run", "clik-test1", "--animate", "mp4", "--out", tmp_path, timeout=60)
-    assert p.returncode == 1
-    assert "--animate mp4" in p.stderr and "ffmpeg" in p.stderr
+        return
+    # MP4 without ffmpeg: refused before the run, naming the option (exit status 1).
+    for argv in (["run", "clik-test1"], ["run", str(RUN_FILE)], ["demo"]):
+        assert cli.main([*argv, "--animate", "mp4", "--out", str(tmp_path)]) == 1
+        err = capsys.readouterr().err
+        assert "--animate mp4" in err and "ffmpeg" in err, err
     assert list(tmp_path.iterdir()) == []
 
 
