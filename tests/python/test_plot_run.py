@@ -303,6 +303,25 @@ def test_the_command_writes_the_animation_next_to_the_picture(tmp_path):
         assert im.n_frames == 21  # 1 s at 20 fps, both ends
 
 
+def test_a_run_files_animation_goes_next_to_its_picture(tmp_path):
+    import rpr3.__main__ as cli
+    from PIL import Image
+
+    text = (ROOT / "examples" / "runs" / "clik-test1.toml").read_text()
+    robot = (ROOT / "examples" / "robots" / "reference.toml").as_posix()
+    text = text.replace('robot = "../robots/reference.toml"', f'robot = "{robot}"')
+    text = text.replace("duration = 10.0", "duration = 0.5")
+    text = text.replace('picture = "clik-test1.png"', 'picture = "short.png"')
+    path = tmp_path / "short.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    status = cli.main(["run", str(path), "--out", str(out), "--animate"])
+    assert status == getattr(rpr3.load_run(path).run(), "exit_code", 0)
+    assert (out / "short.png").read_bytes()[:8] == PNG_MAGIC  # the file's picture, and beside it
+    with Image.open(out / "short.gif") as im:
+        assert im.n_frames == 11  # 0.5 s at 20 fps, both ends
+
+
 def test_the_commands_animate_option(capsys, tmp_path):
     import rpr3.__main__ as cli
 
