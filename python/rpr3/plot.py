@@ -511,7 +511,7 @@ __all__ += ["clik_figure", "control_figure", "mechanism_at", "scenario_figure"]
 __all__ += ["run", "animate"]
 
 _ANIMATION_WRITERS = {".gif": "pillow", ".mp4": "ffmpeg"}
-_MAX_FRAMES = 10_000
+_MAX_FRAMES = 3000
 
 
 def _run_kind(result: Any) -> str:
@@ -748,9 +748,11 @@ def animate(
     - ``every``: every ``every``-th sample, and the last one.
 
     ``every`` and ``duration`` exclude each other; either asking for more than ``max_frames``
-    (at most 10 000) frames is a ValueError. ``dpi`` (default 80) sets the written frames'
-    size: the figure is 5.6 × 5.2 in, 448 × 416 pixels at 80 dpi. The reference design's
-    ``clik-test3`` (4.05 s, 82 frames) makes a GIF of about 0.45 MB.
+    (at most 3000) frames is a ValueError. ``dpi`` (default 80, at most 300) sets the written
+    frames' size: the figure is 5.6 × 5.2 in, 448 × 416 pixels at 80 dpi. The GIF writer
+    holds every frame in memory until it writes the file (measured: about 0.9 MB a frame at
+    80 dpi, 220 MB for 240 frames). The reference design's ``clik-test3`` (4.05 s, 82 frames)
+    makes a GIF of about 0.45 MB.
 
     ``path``: ``*.gif`` (matplotlib's Pillow writer; Pillow comes with matplotlib) or ``*.mp4``
     (matplotlib's ffmpeg writer: needs the ``ffmpeg`` program); ``None`` writes nothing.
@@ -771,7 +773,7 @@ def animate(
     every_ = None if every is None else _positive("every", every, integer=True, high=math.inf)
     duration_ = None if duration is None else _positive("duration", duration)
     max_frames_ = _positive("max_frames", max_frames, integer=True, high=_MAX_FRAMES, low=2)
-    dpi_ = _positive("dpi", dpi, high=1000.0)
+    dpi_ = _positive("dpi", dpi, high=300.0)
     if every_ is not None and duration_ is not None:
         raise ValueError("every, duration: give one of them (every samples, or a duration)")
     writer_name = None
