@@ -160,6 +160,10 @@ fn singularity_free_area_agrees_with_the_sampled_sign_of_det() {
     )
     .unwrap();
     assert!((m0.singularity_free_area - m0.workspace_area).abs() < 0.02 * m0.workspace_area);
+    // Never more than the workspace: its exact area times a share of its nodes (on the
+    // reference design the grid's nodes × cell area had given 3266 against the exact 3243).
+    assert!(m0.singularity_free_area <= m0.workspace_area);
+    assert!(m.singularity_free_area <= m.workspace_area);
     // At a singular orientation nothing is singularity-free.
     let ms = evaluate(
         &r0,

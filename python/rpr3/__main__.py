@@ -38,7 +38,7 @@ import numpy as np
 import rpr3
 from rpr3 import _cli_log
 from rpr3._cli import common_options, load_robot, robot_label
-from rpr3._runfile import fmt_figure
+from rpr3._runfile import NO_SETTLING, fmt_figure, summary_lines
 
 # Modules that add subcommands: each defines ``add_commands(subparsers, common)``.
 COMMAND_MODULES: list[str] = ["rpr3._cli_design"]
@@ -468,16 +468,20 @@ def summary_markdown(
     lines = [
         f"# rpr3 demo: the report's scenarios on {label}",
         "",
-        "Errors are ‖(x̃, ỹ, ℓφ̃)‖ in length units (ℓ = platform radius); settling to 1 % of the initial error.",
+        "Errors are ‖(x̃, ỹ, ℓφ̃)‖ in length units (ℓ = platform radius); settling to 1 % of the "
+        "initial error; det J_A in length units; forces in the robot's force unit "
+        "(mass · length / s²). Legs are numbered from 1.",
         "",
-        "| scenario | variant | final error | peak error | settling [s] | min abs det J_A | peak force | outcome | files |",
-        "|---|---|---|---|---|---|---|---|---|",
+        f"{NO_SETTLING[0].upper() + NO_SETTLING[1:]}.",
+        "",
+        "| scenario | variant | final error | peak error | settling [s] | min abs det J_A | peak force | outcome | verdict | files |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, variant, r, files in rows:
         s = r.summary
         lines.append(
             f"| {name} | {variant} | {_fmt(s['final_error'])} | {_fmt(s['peak_error'])} | {_fmt(s['settling_time'])} | "
-            f"{_fmt(s['min_abs_det'])} | {_fmt(s['peak_force'])} | {r.outcome} | {', '.join(files)} |"
+            f"{_fmt(s['min_abs_det'])} | {_fmt(s['peak_force'])} | {r.outcome} | {r.verdict} | {', '.join(files)} |"
         )
     if skipped:
         lines += ["", "## Scenarios that do not apply to this design", ""]
@@ -589,8 +593,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         kw["at"] = tuple(args.at)
     r = rpr3.run_scenario(args.scenario, robot, **kw)
     print(f"{r.name}: {len(r)} samples, {r.outcome}; {_verdict_line(r)}")
-    for k, v in r.summary.items():
-        print(f"  {k:24s} {_fmt(v)}")
+    print("\n".join(summary_lines(r.summary)))
     if getattr(args, "live", False):
         _cli_log.serve(r, robot, args)
     if args.out:
@@ -631,8 +634,7 @@ def cmd_run_file(args: argparse.Namespace) -> int:
         f"{run.name} ({run.law}, robot {run.robot_source}): {len(r)} samples, {r.outcome}; "
         f"{_verdict_line(r)}"
     )
-    for k, v in r.summary.items():
-        print(f"  {k:24s} {_fmt(v)}")
+    print("\n".join(summary_lines(r.summary)))
     written = write_outputs(run, r, args.out or ".")
     if args.animate:
         # Next to the run file's picture (or named after the run when it names none).

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import pathlib
+from collections.abc import Mapping
 
 from . import _rpr3
 from ._rpr3 import Robot, RunFile, ScenarioResult
@@ -19,6 +20,35 @@ def fmt_figure(v: object, digits: int = 4) -> str:
     return str(v)
 
 
+# The units of a run summary's figures (docs/model.md, "Conventions at a glance": forces are in
+# mass · length / s² of the robot's units).
+SUMMARY_UNITS = {
+    "final_error": "length",
+    "peak_error": "length",
+    "settling_time": "s",
+    "min_abs_det": "length",
+    "peak_force": "force",
+    "limits_active_fraction": "1",
+}
+
+# Why a summary's settling time can be empty.
+NO_SETTLING = (
+    "settling time — : the error never stays within 1 % of its initial value (a tracking run "
+    "follows a moving reference, or the run stopped), or the run starts on its reference"
+)
+
+
+def summary_lines(summary: Mapping[str, object]) -> list[str]:
+    """A run summary's figures as the command prints them, one line each with its unit, and a
+    line saying why the settling time is empty when it is. Raises nothing of its own."""
+    lines = [
+        f"  {k:24s} {fmt_figure(v, 3)} [{SUMMARY_UNITS.get(k, '?')}]" for k, v in summary.items()
+    ]
+    if summary.get("settling_time", 0.0) is None:
+        lines.append(f"  ({NO_SETTLING})")
+    return lines
+
+
 def summary_markdown(run: RunFile, result: ScenarioResult) -> str:
     """The summary of one ``run`` and its ``result`` as Markdown: what was run, how it ended, the
     error figures. Raises nothing of its own.
@@ -31,8 +61,10 @@ def summary_markdown(run: RunFile, result: ScenarioResult) -> str:
         f"- law: {run.law}",
         f"- duration: {run.duration:g} s, {len(result)} samples",
         f"- outcome: {result.outcome}",
+        f"- verdict: {result.verdict} (tolerance {result.tolerance:.3g} length units)",
         "",
-        "Errors are ‖(x̃, ỹ, ℓφ̃)‖ in length units (ℓ = the platform radius).",
+        "Errors are ‖(x̃, ỹ, ℓφ̃)‖ in length units (ℓ = the platform radius); det J_A in length "
+        "units; forces in the robot's force unit (mass · length / s²).",
         "",
         "| final error | peak error | settling [s] | min abs det J_A | peak force | limits active |",
         "|---|---|---|---|---|---|",
@@ -40,6 +72,8 @@ def summary_markdown(run: RunFile, result: ScenarioResult) -> str:
         f"{fmt_figure(s['min_abs_det'])} | {fmt_figure(s['peak_force'])} | "
         f"{100 * s['limits_active_fraction']:.1f} % |",
     ]
+    if s["settling_time"] is None:
+        lines += ["", NO_SETTLING[0].upper() + NO_SETTLING[1:] + "."]
     return "\n".join(lines) + "\n"
 
 

@@ -89,8 +89,9 @@ METRICS: dict[str, Metric] = {
     "singularity_free_area": Metric(
         "length²",
         "mean over the orientations of the area of the largest connected part of the "
-        "workspace where det J_A keeps one sign (grid nodes × cell area, grid of grid_nodes² "
-        "over the workspace's bounding box enlarged by 5 %)",
+        "workspace where det J_A keeps one sign: the exact workspace area times that part's "
+        "share of the workspace's nodes on a grid of grid_nodes² over its bounding box "
+        "enlarged by 5 % (so never more than workspace_area)",
     ),
     "conditioning_min": Metric(
         "1",

@@ -382,7 +382,7 @@ def test_forward_dynamics_batch_errors_name_the_argument_and_the_row(robot):
         robot.forward_dynamics(x[:, :2], v, f)
     with pytest.raises(ValueError, match=r"same shape"):
         robot.forward_dynamics(x, v[:-1], f)
-    # A pose on a base anchor (leg 0 of zero length) at row 300: a numerical failure, typed,
+    # A pose on a base anchor (leg 1 of zero length) at row 300: a numerical failure, typed,
     # naming the row, in the serial (400 rows) and in the parallel batch (600 rows).
     on_anchor = x.copy()
     base, platform = robot.base, robot.platform

@@ -149,7 +149,7 @@ def test_singular_start(robot):
 def test_zero_length_leg_is_a_singularity(robot):
     x = np.array([0.0, 10 / math.sqrt(3), 0.0])  # platform anchor 1 on base anchor 1
     assert robot.inverse_kinematics(x)[0] == 0.0
-    with pytest.raises(rpr3.SingularityError, match="leg 0 has zero length"):
+    with pytest.raises(rpr3.SingularityError, match="leg 1 has zero length"):
         robot.jacobian(x)
 
 

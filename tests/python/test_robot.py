@@ -58,8 +58,8 @@ def test_collinear_anchors_are_accepted():
     [
         (dict(base=[[0, 0], [1, 0]]), r"base must have shape \(3, 2\)"),
         (dict(base=[[0, 0], [100, 0], [50, np.nan]]), r"base\[2, 1\] must be finite"),
-        (dict(platform=[[0, 0], [0, 0], [1, 1]]), r"platform: anchors 0 and 1 coincide"),
-        (dict(base=[[0, 0], [100, 0], [0, 0]]), r"base: anchors 0 and 2 coincide"),
+        (dict(platform=[[0, 0], [0, 0], [1, 1]]), r"platform: anchors 1 and 2 coincide"),
+        (dict(base=[[0, 0], [100, 0], [0, 0]]), r"base: anchors 1 and 3 coincide"),
         (dict(cylinder_length=-1.0), r"cylinder_length\[0\] must be positive"),
         (dict(piston_length=[30, 0, 30]), r"piston_length\[1\] must be positive"),
         (dict(piston_mass=[1, 1, np.inf]), r"piston_mass\[2\] must be finite"),

@@ -7,7 +7,7 @@
 //! | metric ([`DesignMetrics`]) | unit | from |
 //! |---|---|---|
 //! | `workspace_area`, `workspace_area_min` | length² | [`Robot::constant_orientation_workspace`] (exact arcs), mean and min over the orientations |
-//! | `singularity_free_area` | length² | the largest region of [`WorkspaceMap::singularity_free_regions`] on a grid over the workspace, mean over the orientations |
+//! | `singularity_free_area` | length² | the exact workspace area times the share of its grid nodes in the largest region of [`WorkspaceMap::singularity_free_regions`] (so never more than the workspace's area), mean over the orientations |
 //! | `conditioning_min`, `_mean`, `_quantile` | 1 | [`Robot::workspace_map`]'s conditioning (`σ_min/σ_max` of the unit-free `J_A`) over the grid nodes inside the strokes, pooled over the orientations |
 //! | `region_coverage` | 1 | the fraction of a task region's nodes inside the strokes |
 //! | `assembly_modes` | count | [`Robot::assembly_modes`] at the leg lengths of a pose |
@@ -191,8 +191,9 @@ pub struct DesignMetrics {
     pub workspace_area: f64,
     /// Smallest of those areas.
     pub workspace_area_min: f64,
-    /// Mean over the orientations of the area of the largest singularity-free region (nodes
-    /// × cell area on the grid).
+    /// Mean over the orientations of the area of the largest singularity-free region: the
+    /// exact workspace area times the region's share of the workspace's grid nodes (at most
+    /// [`DesignMetrics::workspace_area`]).
     pub singularity_free_area: f64,
     /// Smallest conditioning over the nodes.
     pub conditioning_min: f64,
@@ -475,12 +476,19 @@ fn evaluate_valid(
         area_min = area_min.min(area);
         let grid = robot.workspace_grid(phi, s.grid_nodes)?;
         let map = map_of(robot, phi, &grid)?;
-        free_sum += map
+        // The exact area times the largest region's share of the workspace's grid nodes: never
+        // more than the workspace's area, and the grid's node-count estimate as it refines.
+        let inside = map.inside.iter().filter(|b| **b).count();
+        let largest = map
             .singularity_free_regions()
             .regions
             .iter()
-            .map(|r| r.area)
-            .fold(0.0, f64::max);
+            .map(|r| r.nodes)
+            .max()
+            .unwrap_or(0);
+        if inside > 0 {
+            free_sum += area * largest as f64 / inside as f64;
+        }
         let stats = match &s.region {
             None => map,
             Some(r) => {

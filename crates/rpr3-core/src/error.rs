@@ -53,21 +53,21 @@ pub enum ModelError {
         value: f64,
     },
     /// Two anchors of the base (or of the platform) coincide.
-    #[error("{argument}: anchors {i} and {j} coincide (distance {distance:e})")]
+    #[error("{argument}: anchors {} and {} coincide (distance {distance:e})", .i + 1, .j + 1)]
     CoincidentAnchors {
         /// `base` or `platform`.
         argument: String,
-        /// First anchor (0-based).
+        /// First anchor's index (0-based; the message counts from 1).
         i: usize,
-        /// Second anchor (0-based).
+        /// Second anchor's index (0-based).
         j: usize,
         /// Their distance.
         distance: f64,
     },
     /// A stroke interval is not `0 ≤ min < max`.
-    #[error("stroke of leg {leg}: need 0 <= min < max, got min = {min}, max = {max}")]
+    #[error("stroke of leg {}: need 0 <= min < max, got min = {min}, max = {max}", .leg + 1)]
     InvalidStroke {
-        /// The leg (0-based).
+        /// The leg's index (0-based; its message counts legs from 1).
         leg: usize,
         /// Lower bound.
         min: f64,
@@ -100,7 +100,7 @@ pub enum KinematicsError {
     NegativeLength {
         /// The argument's name (`q`).
         argument: &'static str,
-        /// The leg (0-based).
+        /// The index in it (0-based, as the message writes it: `q[0]`).
         index: usize,
         /// Its value.
         value: f64,
@@ -114,9 +114,9 @@ pub enum KinematicsError {
         reason: String,
     },
     /// A leg has (numerically) zero length: its direction, hence the Jacobian, is undefined.
-    #[error("leg {leg} has zero length ({length:e}) at this pose: its direction is undefined")]
+    #[error("leg {} has zero length ({length:e}) at this pose: its direction is undefined", .leg + 1)]
     DegenerateLeg {
-        /// The leg (0-based).
+        /// The leg's index (0-based; its message counts legs from 1).
         leg: usize,
         /// Its length.
         length: f64,

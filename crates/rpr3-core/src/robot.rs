@@ -548,9 +548,9 @@ impl Robot {
 
 /// A leg length outside its stroke.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[error("leg {leg} length {length} is outside its stroke [{min}, {max}]")]
+#[error("leg {} length {length} is outside its stroke [{min}, {max}]", .leg + 1)]
 pub struct StrokeViolation {
-    /// The leg (0-based).
+    /// The leg's index (0-based; its message counts legs from 1).
     pub leg: usize,
     /// Its length.
     pub length: f64,

@@ -270,11 +270,11 @@ pub enum SimulationError {
     #[error("invalid initial state: {0}")]
     InitialState(KinematicsError),
     /// A leg left its stroke.
-    #[error("at t = {t:.6}: leg {leg} length {length:.6} left its stroke [{min}, {max}]")]
+    #[error("at t = {t:.6}: leg {} length {length:.6} left its stroke [{min}, {max}]", .leg + 1)]
     OutsideStroke {
         /// When.
         t: f64,
-        /// Which leg (0-based).
+        /// The leg's index (0-based; its message counts legs from 1).
         leg: usize,
         /// Its length.
         length: f64,

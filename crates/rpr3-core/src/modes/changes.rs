@@ -219,7 +219,10 @@ impl Robot {
             if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo <= hi) {
                 return Err(bad(
                     "joint_ranges",
-                    format!("leg {k}: need finite 0 <= min <= max, got ({lo}, {hi})"),
+                    format!(
+                        "joint_ranges[{k}] (leg {}): need finite 0 <= min <= max, got ({lo}, {hi})",
+                        k + 1
+                    ),
                 ));
             }
             let slack = 1e-12 * self.length_scale();
