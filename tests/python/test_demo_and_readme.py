@@ -5,6 +5,7 @@ import pathlib
 import re
 
 import cli_runner
+import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -42,10 +43,15 @@ def test_cli_commands(tmp_path):
     assert rpr3_cli("list").stdout.split() == __import__("rpr3").scenarios()
     out = rpr3_cli("ik", "50", "28.8675", "0").stdout
     assert "55.0757" in out and "inside" in out
+    # The home pose's leg lengths to 4 decimals: Newton from home corrects the rounding in one
+    # step, to the pose whose legs are exactly those (within 1e-4 of home, φ within 1e-5).
+    out = rpr3_cli("fk", "55.0757", "55.0757", "55.0757").stdout
+    pose = [float(v) for v in re.search(r"pose = \[([^\]]*)\]", out).group(1).split()]
+    assert np.allclose(pose, [50.0, 28.8675134594813, 0.0], atol=1e-4), out
     assert (
-        "0 Newton iterations" in rpr3_cli("fk", "55.0757", "55.0757", "55.0757").stdout
-        or "iterations" in rpr3_cli("fk", "55.0757", "55.0757", "55.0757").stdout
-    )
+        re.search(r"\b1 Newton iteration", out)
+        and float(re.search(r"residual ([0-9.e+-]+)", out).group(1)) < 1e-10 * 100
+    ), out
     assert "2 assembly modes" in rpr3_cli("fk", "55.0757", "55.0757", "55.0757", "--all").stdout
     out = rpr3_cli(
         "run", "clik-test3", "--law", "damped", "--at", "70", "48.87", "--out", str(tmp_path)
