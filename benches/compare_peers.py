@@ -14,8 +14,9 @@ the median over repeats (after a warm-up) of one pass over the N states, divided
 - MuJoCo: mj_forward (soft equality constraints, Newton solver), its time = (set qpos, qvel,
   qfrc_applied + mj_forward) − (the same sets alone); also mj_forward in a hot loop on one
   state, and the conversion;
-- rpr3: robot.forward_dynamics(pose, velocity, force) called once per state, and once on the
-  (N, 3) arrays (the batch path, which may use every core) — if the API is present.
+- rpr3: robot.forward_dynamics(pose, velocity, force) called once per state on prepared (3,)
+  arrays (as the peers' loops have their prepared states; on row views ``X[i]`` as a separate
+  row), and once on the (N, 3) arrays (the batch path, which may use every core).
 
 All of them are Python calls (pybind11 / boost.python / pyo3), so the per-call figures include
 each binding's call overhead; the Python loop's own cost is shown as a row.
@@ -199,7 +200,15 @@ def main() -> None:
     if has_rpr3:
         fd = robot.forward_dynamics
 
+        # Prepared states, as the peers' loops have theirs (a list of (3,) float64 arrays);
+        # the same calls on row views of the (N, 3) arrays are a separate row.
+        r_states = [(X[i].copy(), V[i].copy(), F[i].copy()) for i in range(n)]
+
         def r_single():
+            for x, v, f in r_states:
+                fd(x, v, f)
+
+        def r_rows():
             for i in range(n):
                 fd(X[i], V[i], F[i])
 
@@ -207,6 +216,7 @@ def main() -> None:
             fd(X, V, F)
 
         t_single = timed("rpr3 forward_dynamics, single call", r_single, "rpr3")
+        timed("rpr3 forward_dynamics, single call on row views X[i]", r_rows, "rpr3")
         if has_batch:
             t_batch = timed(f"rpr3 forward_dynamics, batch (N={n}) per state", r_batch, "rpr3")
             # A batch large enough for every core (the throughput row of BENCHMARKS.md): the
