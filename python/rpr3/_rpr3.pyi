@@ -696,17 +696,21 @@ class Trajectory:
         robot: Robot | None = None,
         *,
         length_scale: float = 0.01,
-        compression: Literal["lz4", "zstd", "none"] = "lz4",
+        compression: Literal["zstd", "lz4", "none"] = "zstd",
         chunk_size: int = 1048576,
         singularity_threshold: float = 0.05,
         scene: bool = True,
+        scene_rate: float | None = 60.0,
     ) -> _LogStats:
         """Write the run to an MCAP log at ``path`` that opens in Foxglove (docs/logs.md): the
         mechanism in 3D (``robot``, default the reference design; lengths × ``length_scale``
-        metres), every signal as JSON, events. ``compression``: "lz4" | "zstd" | "none";
-        ``chunk_size``: bytes per chunk before compression; ``singularity_threshold``: the
-        conditioning below which the run is reported near a singularity; ``scene``: draw the
-        mechanism. Returns ``{"steps", "messages", "bytes"}``. Raises ValueError when the run's
+        metres), every signal as JSON, events. ``compression``: "zstd" (default) | "lz4" |
+        "none"; ``chunk_size``: bytes per chunk before compression; ``singularity_threshold``:
+        the conditioning below which the run is reported near a singularity; ``scene``: draw the
+        mechanism; ``scene_rate``: how often, Hz of run time (default 60, Foxglove's frame rate;
+        None: every step; the signals are at every step whatever the rate).
+        ``compression="none", scene_rate=None``: the largest log, every step drawn. Returns
+        ``{"steps", "messages", "bytes"}``. Raises ValueError when the run's
         leg lengths do not match ``robot`` or a setting is out of range, OSError when the file
         cannot be written.
         """
@@ -858,17 +862,21 @@ class ClikResult:
         robot: Robot | None = None,
         *,
         length_scale: float = 0.01,
-        compression: Literal["lz4", "zstd", "none"] = "lz4",
+        compression: Literal["zstd", "lz4", "none"] = "zstd",
         chunk_size: int = 1048576,
         singularity_threshold: float = 0.05,
         scene: bool = True,
+        scene_rate: float | None = 60.0,
     ) -> _LogStats:
         """Write the run to an MCAP log at ``path`` that opens in Foxglove (docs/logs.md): the
         mechanism in 3D (``robot``, default the reference design; lengths × ``length_scale``
-        metres), every signal as JSON, events. ``compression``: "lz4" | "zstd" | "none";
-        ``chunk_size``: bytes per chunk before compression; ``singularity_threshold``: the
-        conditioning below which the run is reported near a singularity; ``scene``: draw the
-        mechanism. Returns ``{"steps", "messages", "bytes"}``. Raises ValueError when the run's
+        metres), every signal as JSON, events. ``compression``: "zstd" (default) | "lz4" |
+        "none"; ``chunk_size``: bytes per chunk before compression; ``singularity_threshold``:
+        the conditioning below which the run is reported near a singularity; ``scene``: draw the
+        mechanism; ``scene_rate``: how often, Hz of run time (default 60, Foxglove's frame rate;
+        None: every step; the signals are at every step whatever the rate).
+        ``compression="none", scene_rate=None``: the largest log, every step drawn. Returns
+        ``{"steps", "messages", "bytes"}``. Raises ValueError when the run's
         leg lengths do not match ``robot`` or a setting is out of range, OSError when the file
         cannot be written.
         """
@@ -1104,17 +1112,21 @@ class ScenarioResult:
         robot: Robot | None = None,
         *,
         length_scale: float = 0.01,
-        compression: Literal["lz4", "zstd", "none"] = "lz4",
+        compression: Literal["zstd", "lz4", "none"] = "zstd",
         chunk_size: int = 1048576,
         singularity_threshold: float = 0.05,
         scene: bool = True,
+        scene_rate: float | None = 60.0,
     ) -> _LogStats:
         """Write the run to an MCAP log at ``path`` that opens in Foxglove (docs/logs.md): the
         mechanism in 3D (``robot``, default the reference design; lengths × ``length_scale``
-        metres), every signal as JSON, events. ``compression``: "lz4" | "zstd" | "none";
-        ``chunk_size``: bytes per chunk before compression; ``singularity_threshold``: the
-        conditioning below which the run is reported near a singularity; ``scene``: draw the
-        mechanism. Returns ``{"steps", "messages", "bytes"}``. Raises ValueError when the run's
+        metres), every signal as JSON, events. ``compression``: "zstd" (default) | "lz4" |
+        "none"; ``chunk_size``: bytes per chunk before compression; ``singularity_threshold``:
+        the conditioning below which the run is reported near a singularity; ``scene``: draw the
+        mechanism; ``scene_rate``: how often, Hz of run time (default 60, Foxglove's frame rate;
+        None: every step; the signals are at every step whatever the rate).
+        ``compression="none", scene_rate=None``: the largest log, every step drawn. Returns
+        ``{"steps", "messages", "bytes"}``. Raises ValueError when the run's
         leg lengths do not match ``robot`` or a setting is out of range, OSError when the file
         cannot be written.
         """
@@ -1223,17 +1235,20 @@ class Logger:
         robot: Robot | None = None,
         *,
         length_scale: float = 0.01,
-        compression: Literal["lz4", "zstd", "none"] = "lz4",
+        compression: Literal["zstd", "lz4", "none"] = "zstd",
         chunk_size: int = 1048576,
         singularity_threshold: float = 0.05,
         scene: bool = True,
+        scene_rate: float | None = 60.0,
     ) -> Logger:
         """Open ``path`` for writing. ``robot``: the mechanism drawn (default the reference design);
         ``length_scale``: metres per model unit in the 3D scene (default 0.01: the report's
-        centimetres); ``compression``: "lz4" (default), "zstd" or "none"; ``chunk_size``: bytes
+        centimetres); ``compression``: "zstd" (default), "lz4" or "none"; ``chunk_size``: bytes
         per chunk before compression (a run killed half-way loses at most the chunk being
         filled); ``singularity_threshold``: the conditioning below which an event reports a near
-        singularity; ``scene``: draw the mechanism. Raises ValueError for a bad setting, OSError
+        singularity; ``scene``: draw the mechanism; ``scene_rate``: how often, Hz of run time
+        (default 60, Foxglove's frame rate; None: every step; the signals are at every step
+        whatever the rate). Raises ValueError for a bad setting, OSError
         when the file cannot be created.
         """
     def log(

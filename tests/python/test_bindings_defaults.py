@@ -172,6 +172,8 @@ def _log_probe(kind):
         "chunk_size": (lambda kw, tmp: _mcap(tmp, kw, kind), 4096),
         "singularity_threshold": (lambda kw, tmp: _mcap(tmp, kw, kind), 0.999),
         "scene": (lambda kw, tmp: _mcap(tmp, kw, kind), False),
+        "scene_rate": (lambda kw, tmp: _mcap(tmp, kw, kind), 30.0),
+        "compression": (lambda kw, tmp: _mcap(tmp, kw, kind), "lz4"),
     }
 
 

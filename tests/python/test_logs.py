@@ -301,6 +301,68 @@ def test_streaming_during_simulate_equals_the_result(logs, tmp_path):
     assert len(rpr3.read_log(tmp_path / "two.mcap")) == len(a)
 
 
+def test_compact_logs_hold_the_signals_of_full_ones_value_by_value(logs, tmp_path):
+    """The default log (zstd chunks, the scene at 60 Hz), lz4 and the old behaviour (every
+    step, uncompressed): the same signals, value by value and bit for bit, the same events; the
+    scene at its rate, ending at the last step."""
+    for kind in ("trajectory", "clik", "limited"):
+        _, run = logs[kind]
+        run.to_mcap(tmp_path / f"{kind}-full.mcap", compression="none", scene_rate=None)
+        full = rpr3.read_log(tmp_path / f"{kind}-full.mcap")
+        for compression in ("zstd", "lz4"):
+            path = tmp_path / f"{kind}-{compression}.mcap"
+            run.to_mcap(path, compression=compression)
+            back = rpr3.read_log(path)
+            assert back.keys() == full.keys(), kind
+            for k in full.keys():
+                a, b = np.asarray(back[k]), np.asarray(full[k])
+                assert a.shape == b.shape and a.dtype == b.dtype, (kind, k)
+                assert (a.view(np.uint8) == b.view(np.uint8)).all(), (kind, k)
+            assert back.events == full.events and back.metadata == full.metadata
+            with open(path, "rb") as f:
+                summary = make_reader(f).get_summary()
+            assert summary is not None
+            assert {c.compression for c in summary.chunk_indexes} == {compression}
+            topics = dict(back.topics)
+            assert topics.pop("/tf") == topics.pop("/scene/mechanism")
+            full_topics = dict(full.topics)
+            assert full_topics.pop("/tf") == full_topics.pop("/scene/mechanism") == len(full)
+            assert topics == full_topics, kind
+            assert path.stat().st_size * 3 < (tmp_path / f"{kind}-full.mcap").stat().st_size
+        # The scene: at most 60 updates a second of run time, each change of the drawing, and
+        # the last step.
+        tf = [m.log_time for _, c, m in messages(path) if c.topic == "/tf"]
+        assert tf[-1] == round(full.t[-1] * 1e9), kind
+        assert len(tf) <= 60 * full.t[-1] + 1 + 40, (kind, len(tf))
+    with open(tmp_path / "trajectory-full.mcap", "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and {c.compression for c in summary.chunk_indexes} == {""}
+    # The same from rpr3.Logger.
+    robot = rpr3.Robot.reference()
+    for kw in ({}, {"compression": "none", "scene_rate": None}, {"scene_rate": 10.0}):
+        with rpr3.Logger(tmp_path / "lg.mcap", robot, **kw) as lg:
+            for k in range(100):
+                lg.log(k * 1e-3, robot.home_pose + [0.01 * k, 0.0, 0.0])
+        tf = [m.log_time for _, c, m in messages(tmp_path / "lg.mcap") if c.topic == "/tf"]
+        rate = kw.get("scene_rate", 60.0)
+        expected = (
+            list(range(0, 100_000_000, 1_000_000))
+            if rate is None
+            else sorted(
+                {
+                    k * 1_000_000
+                    for k in range(100)
+                    if k == 0 or int(k * rate / 1000) != int((k - 1) * rate / 1000)
+                }
+                | {99_000_000}
+            )
+        )
+        assert tf == expected, kw
+    for bad in (0.0, -60.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="scene_rate"):
+            rpr3.Logger(tmp_path / "bad.mcap", robot, scene_rate=bad)
+
+
 def test_a_failed_simulation_logs_its_outcome(tmp_path):
     robot = rpr3.Robot.reference()
     with pytest.raises(rpr3.WorkspaceError) as e:

@@ -35,6 +35,7 @@ fn settings(
     compression: &str,
     singularity_threshold: f64,
     scene: bool,
+    scene_rate: Option<f64>,
 ) -> PyResult<LogSettings> {
     let compression = match compression {
         "lz4" => clog::Compression::Lz4,
@@ -42,7 +43,7 @@ fn settings(
         "none" => clog::Compression::None,
         c => {
             return Err(value(format!(
-                "compression must be \"lz4\", \"zstd\" or \"none\", got {c:?}"
+                "compression must be \"zstd\", \"lz4\" or \"none\", got {c:?}"
             )));
         }
     };
@@ -52,6 +53,7 @@ fn settings(
         compression,
         singularity_threshold,
         scene,
+        scene_rate,
     })
 }
 
@@ -94,12 +96,14 @@ macro_rules! to_mcap_method {
             /// Write the run to an MCAP log at ``path`` that opens in Foxglove (see the README's
             /// "Logs and Foxglove"): the mechanism in 3D (``robot``, default the reference design;
             /// lengths × ``length_scale`` metres), every signal as JSON, events. ``compression``:
-            /// "lz4" | "zstd" | "none"; ``chunk_size``: bytes per chunk before compression;
-            /// ``singularity_threshold``: the conditioning below which the run is reported near a
-            /// singularity; ``scene``: draw the mechanism. Returns ``{"steps", "messages",
-            /// "bytes"}``. Raises ValueError when the run's leg lengths do not match ``robot``,
+            /// "zstd" (default) | "lz4" | "none"; ``chunk_size``: bytes per chunk before
+            /// compression; ``singularity_threshold``: the conditioning below which the run is
+            /// reported near a singularity; ``scene``: draw the mechanism; ``scene_rate``: how
+            /// often it is drawn, Hz of run time (default 60; None: every step; the signals are
+            /// at every step whatever the rate). ``compression="none", scene_rate=None``: the
+            /// largest log, every step drawn. Returns ``{"steps", "messages", "bytes"}``. Raises ValueError when the run's leg lengths do not match ``robot``,
             /// OSError when the file cannot be written.
-            #[pyo3(signature = (path, robot=None, *, length_scale=log_defaults().length_scale, compression="lz4", chunk_size=log_defaults().chunk_size, singularity_threshold=log_defaults().singularity_threshold, scene=log_defaults().scene), text_signature = "($self, path, robot=None, *, length_scale=0.01, compression='lz4', chunk_size=1048576, singularity_threshold=0.05, scene=True)")]
+            #[pyo3(signature = (path, robot=None, *, length_scale=log_defaults().length_scale, compression="zstd", chunk_size=log_defaults().chunk_size, singularity_threshold=log_defaults().singularity_threshold, scene=log_defaults().scene, scene_rate=log_defaults().scene_rate), text_signature = "($self, path, robot=None, *, length_scale=0.01, compression='zstd', chunk_size=1048576, singularity_threshold=0.05, scene=True, scene_rate=60.0)")]
             #[allow(clippy::too_many_arguments)]
             fn to_mcap(
                 &self,
@@ -111,6 +115,7 @@ macro_rules! to_mcap_method {
                 chunk_size: u64,
                 singularity_threshold: f64,
                 scene: bool,
+                scene_rate: Option<f64>,
             ) -> PyResult<Py<PyDict>> {
                 let s = settings(
                     length_scale,
@@ -118,6 +123,7 @@ macro_rules! to_mcap_method {
                     compression,
                     singularity_threshold,
                     scene,
+                    scene_rate,
                 )?;
                 to_mcap(py, &self.$field, path, robot, s)
             }
@@ -134,10 +140,12 @@ to_mcap_method!(crate::control::PyScenarioResult, inner);
 /// ``rpr3.simulate``, to stream a simulation into it.
 ///
 /// ``robot``: the mechanism drawn (default the reference design); ``length_scale``: metres per
-/// model unit in the 3D scene (default 0.01: the report's centimetres); ``compression``: "lz4"
-/// (default), "zstd" or "none"; ``chunk_size``: bytes per chunk before compression (a run
+/// model unit in the 3D scene (default 0.01: the report's centimetres); ``compression``: "zstd"
+/// (default), "lz4" or "none"; ``chunk_size``: bytes per chunk before compression (a run
 /// killed half-way loses at most the chunk being filled); ``singularity_threshold``: the
-/// conditioning below which an event reports a near singularity; ``scene``: draw the mechanism.
+/// conditioning below which an event reports a near singularity; ``scene``: draw the mechanism;
+/// ``scene_rate``: how often, Hz of run time (default 60, Foxglove's frame rate; None: every
+/// step; the signals are at every step whatever the rate).
 #[pyclass(name = "Logger", module = "rpr3")]
 pub struct PyLogger {
     inner: Option<clog::Logger>,
@@ -156,7 +164,8 @@ impl PyLogger {
 #[pymethods]
 impl PyLogger {
     #[new]
-    #[pyo3(signature = (path, robot=None, *, length_scale=log_defaults().length_scale, compression="lz4", chunk_size=log_defaults().chunk_size, singularity_threshold=log_defaults().singularity_threshold, scene=log_defaults().scene), text_signature = "(path, robot=None, *, length_scale=0.01, compression='lz4', chunk_size=1048576, singularity_threshold=0.05, scene=True)")]
+    #[pyo3(signature = (path, robot=None, *, length_scale=log_defaults().length_scale, compression="zstd", chunk_size=log_defaults().chunk_size, singularity_threshold=log_defaults().singularity_threshold, scene=log_defaults().scene, scene_rate=log_defaults().scene_rate), text_signature = "(path, robot=None, *, length_scale=0.01, compression='zstd', chunk_size=1048576, singularity_threshold=0.05, scene=True, scene_rate=60.0)")]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         path: PathBuf,
         robot: Option<&PyRobot>,
@@ -165,6 +174,7 @@ impl PyLogger {
         chunk_size: u64,
         singularity_threshold: f64,
         scene: bool,
+        scene_rate: Option<f64>,
     ) -> PyResult<Self> {
         let s = settings(
             length_scale,
@@ -172,6 +182,7 @@ impl PyLogger {
             compression,
             singularity_threshold,
             scene,
+            scene_rate,
         )?;
         let logger = clog::Logger::create(&path, &robot_or_reference(robot), &s)
             .map_err(|e| log_err_at(e, &path))?;

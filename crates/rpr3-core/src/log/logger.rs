@@ -42,6 +42,41 @@ fn timestamp(ns: u64) -> Timestamp {
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 
+/// A step whose drawing the scene rate skipped: what it takes to draw it (the last step of a
+/// run is drawn when the log is finished, so that the scene ends where the run does).
+#[derive(Clone, Copy)]
+struct SkippedScene {
+    ns: u64,
+    pose: crate::math::Pose,
+    stage: State,
+    outside: [bool; 3],
+    near: bool,
+    reference: Option<crate::math::Pose>,
+}
+
+/// The scene rate's bookkeeping: the period of the last step drawn and what it showed.
+#[derive(Default)]
+struct SceneClock {
+    /// `floor(t · rate)` of the last step drawn.
+    period: Option<u64>,
+    /// The last drawing's `(outside, near, reference shown)`.
+    shown: Option<([bool; 3], bool, bool)>,
+    skipped: Option<SkippedScene>,
+}
+
+impl SceneClock {
+    /// Whether the step at `ns` is drawn at `rate` (`None`: every step) with what it shows.
+    fn due(&mut self, ns: u64, rate: Option<f64>, shows: ([bool; 3], bool, bool)) -> bool {
+        let period = rate.map(|r| (ns as f64 * 1e-9 * r).floor() as u64);
+        let due = rate.is_none() || self.period != period || self.shown != Some(shows);
+        if due {
+            self.period = period;
+            self.shown = Some(shows);
+        }
+        due
+    }
+}
+
 fn encode(buf: &mut Vec<u8>, msg: &impl prost::Message) {
     buf.clear();
     msg.encode(buf).expect("a Vec grows as needed");
@@ -54,6 +89,7 @@ pub struct Logger<W: Write + Seek + Send + 'static = BufWriter<File>> {
     settings: LogSettings,
     scene: scene::Scene,
     base_logged: bool,
+    scene_clock: SceneClock,
     proto: Vec<u8>,
     json: Vec<u8>,
     flagged: Vec<&'static str>,
@@ -190,6 +226,7 @@ impl<W: Write + Seek + Send + 'static> Logger<W> {
             settings: *settings,
             scene: scene::Scene::new(robot, settings.length_scale),
             base_logged: false,
+            scene_clock: SceneClock::default(),
             proto: Vec::with_capacity(4096),
             json: Vec::with_capacity(1024),
             flagged: Vec::new(),
@@ -321,7 +358,6 @@ impl<W: Write + Seek + Send + 'static> Logger<W> {
 
     fn log_step_staged(&mut self, step: &Step, stage: Option<&State>) -> Result<(), LogError> {
         let ns = self.time(step.t)?;
-        let ts = timestamp(ns);
         let d = Derived::new(&self.robot, step, stage);
         let outside: [bool; 3] = match d.q {
             Some(q) => std::array::from_fn(|i| !self.robot.strokes()[i].contains(q[i])),
@@ -332,24 +368,26 @@ impl<W: Write + Seek + Send + 'static> Logger<W> {
         if self.settings.scene {
             match &d.stage {
                 Ok(stage) => {
-                    self.scene.set_pose(ts, &step.pose);
-                    encode(&mut self.proto, self.scene.tf());
-                    self.out.push(TF, ns, &self.proto)?;
-                    if !self.base_logged {
-                        encode(&mut self.proto, self.scene.base(ts));
-                        self.out.push(SCENE_BASE, ns, &self.proto)?;
-                        self.base_logged = true;
-                    }
-                    self.scene.set_mechanism(
-                        ts,
-                        stage,
-                        &self.robot,
+                    let near = near.unwrap_or(false);
+                    let shown =
+                        matches!(step.reference, Some(r) if r.iter().all(|v| v.is_finite()));
+                    let skipped = SkippedScene {
+                        ns,
+                        pose: step.pose,
+                        stage: *stage,
                         outside,
-                        near.unwrap_or(false),
-                        step.reference.as_ref(),
-                    );
-                    encode(&mut self.proto, self.scene.mechanism());
-                    self.out.push(SCENE_MECHANISM, ns, &self.proto)?;
+                        near,
+                        reference: step.reference,
+                    };
+                    if self
+                        .scene_clock
+                        .due(ns, self.settings.scene_rate, (outside, near, shown))
+                    {
+                        self.scene_clock.skipped = None;
+                        self.draw(&skipped)?;
+                    } else {
+                        self.scene_clock.skipped = Some(skipped);
+                    }
                 }
                 Err(e) if !self.events.undrawable => {
                     self.events.undrawable = true;
@@ -437,6 +475,29 @@ impl<W: Write + Seek + Send + 'static> Logger<W> {
         self.out.end_step(ns)?;
         self.steps += 1;
         Ok(())
+    }
+
+    /// Draw the mechanism: `/tf`, the base the first time, `/scene/mechanism`.
+    fn draw(&mut self, s: &SkippedScene) -> Result<(), LogError> {
+        let (ns, ts) = (s.ns, timestamp(s.ns));
+        self.scene.set_pose(ts, &s.pose);
+        encode(&mut self.proto, self.scene.tf());
+        self.out.push(TF, ns, &self.proto)?;
+        if !self.base_logged {
+            encode(&mut self.proto, self.scene.base(ts));
+            self.out.push(SCENE_BASE, ns, &self.proto)?;
+            self.base_logged = true;
+        }
+        self.scene.set_mechanism(
+            ts,
+            &s.stage,
+            &self.robot,
+            s.outside,
+            s.near,
+            s.reference.as_ref(),
+        );
+        encode(&mut self.proto, self.scene.mechanism());
+        self.out.push(SCENE_MECHANISM, ns, &self.proto)
     }
 
     fn event_at(&mut self, ns: u64, level: EventLevel, message: &str) -> Result<(), LogError> {
@@ -542,6 +603,11 @@ impl<W: Write + Seek + Send + 'static> Logger<W> {
     }
 
     fn finish_outputs(mut self) -> Result<(Option<(W, u64)>, LogStats), LogError> {
+        // The last step, if the scene rate skipped it: the scene ends where the run does.
+        if let Some(last) = self.scene_clock.skipped.take() {
+            self.draw(&last)?;
+            self.out.end_step(last.ns)?;
+        }
         let mut run = BTreeMap::new();
         run.insert("steps".to_string(), self.steps.to_string());
         run.insert("t_end".to_string(), self.last_t.to_string());

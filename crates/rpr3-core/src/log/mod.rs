@@ -17,9 +17,9 @@
 //!
 //! | topic | schema (encoding) | what |
 //! |---|---|---|
-//! | `/tf` | `foxglove.FrameTransforms` (protobuf) | `world → base` and `base → platform`, every step |
+//! | `/tf` | `foxglove.FrameTransforms` (protobuf) | `world → base` and `base → platform`, at the scene rate |
 //! | `/scene/base` | `foxglove.SceneUpdate` (protobuf) | the fixed base (entity `base`: triangle, joints, labels), once, right after the first `/tf` |
-//! | `/scene/mechanism` | `foxglove.SceneUpdate` (protobuf) | every step: `leg1`…`leg3` (the cylinder from the base joint `B_i`, never reaching the platform joint, and the piston sliding out of it to the platform joint; the cylinder red outside the stroke), `platform` (amber near a singularity), `reference` (the reference platform's outline while the run has one; a deletion of it in every step it has none) |
+//! | `/scene/mechanism` | `foxglove.SceneUpdate` (protobuf) | at the scene rate: `leg1`…`leg3` (the cylinder from the base joint `B_i`, never reaching the platform joint, and the piston sliding out of it to the platform joint; the cylinder red outside the stroke), `platform` (amber near a singularity), `reference` (the reference platform's outline while the run has one; a deletion of it in every update it has none) |
 //! | `/rpr/events` | `foxglove.Log` (protobuf) | entering and leaving a near-singular region, a leg leaving and re-entering its stroke, force limits becoming active and inactive, a non-finite value, the outcome |
 //! | `/rpr/platform` | `rpr3.Platform` (JSON) | `t` (s), `pose{x,y,phi}`, `velocity`, `acceleration` |
 //! | `/rpr/reference` | `rpr3.Reference` (JSON) | `pose{x,y,phi}` (x_d), `legs[3]` (q_d) |
@@ -29,8 +29,11 @@
 //! | `/rpr/dynamics` | `rpr3.Dynamics` (JSON) | `kinetic_energy`, `potential_energy`, `closure_residual` |
 //! | `/rpr/limits` | `rpr3.Limits` (JSON) | `unconstrained[3]`, `force_active[3]`, `stroke_active[3]`, `stroke_infeasible` |
 //!
-//! A signal topic is written only for the steps that have some of its fields (a CLIK run has
-//! no forces). Plot paths in Foxglove read like `/rpr/legs.length[0]` or
+//! The signals and events are written at every step; the mechanism (`/tf`,
+//! `/scene/mechanism`) at [`LogSettings::scene_rate`] (default 60 Hz of run time, the rate
+//! Foxglove draws at, plus every step where the drawing changes state and the last step;
+//! `None`: every step). A signal topic is written only for the steps that have some of its
+//! fields (a CLIK run has no forces). Plot paths in Foxglove read like `/rpr/legs.length[0]` or
 //! `/rpr/error.pose.phi`. Each JSON channel carries its JSON Schema. JSON has no NaN nor
 //! infinity: a non-finite value is left out of its message, its key listed in the message's
 //! `nonfinite` array, and a warning logged on `/rpr/events` the first time.
@@ -48,7 +51,8 @@
 //!
 //! # Crash safety
 //!
-//! Messages go into compressed chunks (lz4 by default) of about [`LogSettings::chunk_size`]
+//! Messages go into compressed chunks ([`LogSettings::compression`]: zstd by default, lz4 or
+//! none) of about [`LogSettings::chunk_size`]
 //! bytes (before compression) that end between two steps; each finished chunk is written to
 //! the file at once, with its message indexes. The encoding happens on the caller's thread,
 //! the MCAP writing and compression on a writer thread of the logger. A normal end

@@ -100,7 +100,8 @@ pub fn repair_log(path: impl AsRef<Path>, output: Option<&Path>) -> Result<Repai
     let result = (|| -> Result<(u64, u64, u64, u64), LogError> {
         let file = BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
         let mut w = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Lz4))
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1)
             .chunk_size(Some(super::LogSettings::default().chunk_size))
             .profile(profile.clone())
             .library(if library.is_empty() {

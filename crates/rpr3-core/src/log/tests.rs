@@ -212,6 +212,7 @@ fn a_simulation_reads_back_bit_for_bit_in_every_form() {
             &tr,
             &LogSettings {
                 chunk_size: 64 << 10,
+                scene_rate: None,
                 ..Default::default()
             },
         );
@@ -588,14 +589,201 @@ fn errors_are_typed() {
 
 #[test]
 fn a_full_scale_log_is_small() {
-    // 20 s at 1 kHz logged in full: the budget is 30 MB (the time is benched).
+    // 20 s at 1 kHz, every signal at every step (the time is benched): 8.3 MB with the
+    // defaults (zstd, the scene at 60 Hz; the JSON signals are about 90 % of it), 49 MB every
+    // step uncompressed. The first budget, with lz4 and the scene at every step, was 30 MB.
     let tr = tracking_run(20.0);
     let robot = Robot::reference();
     let path = temp("size");
     let stats = write_log(&path, &robot, &tr, &LogSettings::default()).unwrap();
+    let full = write_log(&path, &robot, &tr, &LogSettings::full()).unwrap();
     std::fs::remove_file(&path).ok();
-    assert_eq!(stats.steps, 20_001);
-    assert!(stats.bytes < 30_000_000, "{} bytes", stats.bytes);
+    assert_eq!((stats.steps, full.steps), (20_001, 20_001));
+    eprintln!(
+        "20 s log: {} bytes by default, {} in full",
+        stats.bytes, full.bytes
+    );
+    assert!(stats.bytes < 10_000_000, "{} bytes", stats.bytes);
+    assert!(
+        stats.bytes * 5 < full.bytes,
+        "{} of {} bytes",
+        stats.bytes,
+        full.bytes
+    );
+}
+
+/// Every signal of `a` and `b`, value by value, bit for bit (NaN included).
+fn same_signals(a: &LogData, b: &LogData) {
+    assert_eq!(
+        a.signals.keys().collect::<Vec<_>>(),
+        b.signals.keys().collect::<Vec<_>>()
+    );
+    for (name, sa) in &a.signals {
+        let sb = &b.signals[name];
+        assert_eq!(
+            (sa.width, sa.values.len()),
+            (sb.width, sb.values.len()),
+            "{name}"
+        );
+        for (k, (x, y)) in sa.values.iter().zip(&sb.values).enumerate() {
+            assert_eq!(x.to_bits(), y.to_bits(), "{name}[{k}]: {x} against {y}");
+        }
+    }
+    assert_eq!(a.events, b.events);
+    assert_eq!(a.metadata, b.metadata);
+}
+
+#[test]
+fn compact_logs_hold_the_signals_of_full_ones_bit_for_bit() {
+    // The defaults (zstd, the scene at 60 Hz), lz4 and every step uncompressed: the same
+    // signals, events and metadata; only the scene's messages and the bytes differ.
+    let robot = Robot::reference();
+    let tr = tracking_run(2.0);
+    let full = log_to_vec(&robot, &tr, &LogSettings::full());
+    let topics_full = check_structure(&full);
+    let summary = mcap::Summary::read(&full).unwrap().unwrap();
+    assert!(
+        summary
+            .chunk_indexes
+            .iter()
+            .all(|c| c.compression.is_empty())
+    );
+    assert_eq!(topics_full["/tf"], tr.len());
+    let back_full = read_log_bytes(&full).unwrap();
+    for (settings, compression) in [
+        (LogSettings::default(), "zstd"),
+        (
+            LogSettings {
+                compression: Compression::Lz4,
+                ..Default::default()
+            },
+            "lz4",
+        ),
+    ] {
+        let bytes = log_to_vec(&robot, &tr, &settings);
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        assert!(
+            summary
+                .chunk_indexes
+                .iter()
+                .all(|c| c.compression == compression)
+        );
+        let topics = check_structure(&bytes);
+        let back = read_log_bytes(&bytes).unwrap();
+        same_signals(&back, &back_full);
+        for (topic, n) in &topics_full {
+            if !matches!(topic.as_str(), "/tf" | "/scene/mechanism") {
+                assert_eq!(topics[topic], *n, "{topic}");
+            }
+        }
+        // 2 s: 4.9 MB in full, 1.4 MB with lz4, 1.0 MB with zstd (the scene at 60 Hz).
+        assert!(
+            bytes.len() * 3 < full.len(),
+            "{compression}: {} of {}",
+            bytes.len(),
+            full.len()
+        );
+    }
+    // And a run of the streaming logger, with the producer's stage.
+    let tr = tracking_run(0.5);
+    let mut log = Logger::new(Cursor::new(Vec::new()), &robot, &LogSettings::default()).unwrap();
+    for k in 0..tr.len() {
+        let st = tr.step(k);
+        let state = robot.state(&st.pose, &Vec3::zeros()).unwrap();
+        log.log_step_with_state(&st, &state).unwrap();
+    }
+    log.log_outcome("completed", true).unwrap();
+    let (c, _) = log.finish_into_inner().unwrap();
+    same_signals(
+        &read_log_bytes(&c.into_inner()).unwrap(),
+        &read_log_bytes(&log_to_vec(&robot, &tr, &LogSettings::full())).unwrap(),
+    );
+}
+
+/// The log times (ns) of the messages on `topic`.
+fn times(bytes: &[u8], topic: &str) -> Vec<u64> {
+    mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == topic)
+        .map(|m| m.log_time)
+        .collect()
+}
+
+#[test]
+fn the_scene_is_drawn_at_its_rate_at_every_change_and_at_the_end() {
+    let robot = Robot::reference();
+    // A 1 kHz run of 2.0005 s: 60 Hz gives the first step of each 1/60 s, 121 periods, and
+    // the last step (not the first of its period).
+    let s = SimulationSettings {
+        duration: 2.0005,
+        ..Default::default()
+    };
+    let tr = simulate(&robot, &robot.home_pose(), &Vec3::zeros(), push, &s).unwrap();
+    let t_end = (tr.t[tr.len() - 1] * 1e9).round() as u64;
+    for rate in [60.0, 25.0, 1000.0] {
+        let settings = LogSettings {
+            scene_rate: Some(rate),
+            ..Default::default()
+        };
+        let bytes = log_to_vec(&robot, &tr, &settings);
+        let topics = check_structure(&bytes);
+        assert_eq!(topics["/rpr/platform"], tr.len());
+        let tf = times(&bytes, "/tf");
+        assert_eq!(tf, times(&bytes, "/scene/mechanism"));
+        let periods: Vec<u64> =
+            tr.t.iter()
+                .map(|t| ((t * 1e9).round() * 1e-9 * rate).floor() as u64)
+                .collect();
+        let mut expected: Vec<u64> = (0..tr.len())
+            .filter(|&k| k == 0 || periods[k] != periods[k - 1])
+            .map(|k| (tr.t[k] * 1e9).round() as u64)
+            .collect();
+        if *expected.last().unwrap() != t_end {
+            expected.push(t_end);
+        }
+        assert_eq!(tf, expected, "{rate} Hz");
+        assert!(
+            tf.windows(2)
+                .all(|w| (w[1] - w[0]) as f64 <= 1e9 / rate + 1.1e6)
+        );
+    }
+    // A change of what is drawn is drawn when it happens: the reference outline appearing at
+    // steps 10 and leaving at 20 of a 1 kHz run, legs leaving the stroke.
+    let home = robot.home_pose();
+    let mut log = Logger::new(Cursor::new(Vec::new()), &robot, &LogSettings::default()).unwrap();
+    for k in 0..40 {
+        log.log_step(&Step {
+            t: k as f64 * 1e-3,
+            pose: home,
+            reference: (10..20).contains(&k).then_some(home),
+            ..Default::default()
+        })
+        .unwrap();
+    }
+    let (c, _) = log.finish_into_inner().unwrap();
+    let bytes = c.into_inner();
+    check_structure(&bytes);
+    assert_eq!(
+        times(&bytes, "/scene/mechanism"),
+        [
+            0u64, 10_000_000, 17_000_000, 20_000_000, 34_000_000, 39_000_000
+        ]
+    );
+    // A rate that is not a positive number is refused.
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let s = LogSettings {
+            scene_rate: Some(bad),
+            ..Default::default()
+        };
+        assert!(matches!(
+            Logger::new(Cursor::new(Vec::new()), &robot, &s),
+            Err(LogError::InvalidSettings {
+                setting: "scene_rate",
+                ..
+            })
+        ));
+    }
 }
 
 /// A small log of several chunks (about 20 KB): a CLIK-like run with a reference.
@@ -709,7 +897,8 @@ fn read_log_ends_on_any_file_with_a_value_or_a_typed_error() {
 #[test]
 fn the_reference_outline_is_deleted_and_comes_back() {
     let robot = Robot::reference();
-    let mut log = Logger::new(Cursor::new(Vec::new()), &robot, &LogSettings::default()).unwrap();
+    // Every step drawn (at 100 Hz, above the default scene rate).
+    let mut log = Logger::new(Cursor::new(Vec::new()), &robot, &LogSettings::full()).unwrap();
     let home = robot.home_pose();
     let has_ref = |k: usize| !(10..20).contains(&k);
     for k in 0..30 {
