@@ -531,3 +531,113 @@ fn every_shipped_run_file_runs() {
     }
     assert_eq!(seen, 9);
 }
+
+/// A run file whose waypoints put a leg outside its stroke: `check` (and `run`, which calls it
+/// first) names the waypoint the motion heads to and its line, with the sample's time and leg;
+/// the same sample as `reference_stroke_exit` finds, read independently from the legs.
+#[test]
+fn a_reference_that_leaves_the_strokes_is_refused_before_the_run() {
+    use rpr3_core::files::run::{REFERENCE_CHECK_STEP, reference_stroke_exit};
+    let text = "rpr3_run = 1\nduration = 4.0\n\n[reference]\nkind = \"waypoints\"\n\
+        timing = \"quintic\"\nrelative_to = \"home\"\nt = [0.0, 3.0]\n\
+        poses = [\n  [0.0, 0.0, 0.0],\n  [60.0, 0.0, 0.0],\n]\n\n[law]\n\
+        kind = \"operational-computed-torque\"\n";
+    let run = RunFile::from_toml(text, None, "leaves").unwrap();
+    let e = run.check().unwrap_err();
+    assert_eq!(
+        at(&e),
+        (Some("reference.poses[1]"), Some(line_of(text, "[60.0")))
+    );
+    assert_eq!(
+        e.to_string(),
+        "line 11: reference.poses[1]: x_d(t = 1.69 s) = (87.05, 28.87, 0.000) puts leg 1 at \
+         90.06, outside its stroke [30, 90] (the reference is checked every 0.01 s against the \
+         strokes before the run)"
+    );
+    assert_eq!(run.run().unwrap_err().0, e.to_string());
+    let robot = Robot::reference();
+    let exit = reference_stroke_exit(&robot, &run.reference, 4.0, None).unwrap();
+    assert_eq!((exit.t, exit.leg), (Some(1.69), 0));
+    let inside = |t: f64| robot.within_strokes(&robot.leg_lengths(&run.reference.sample(t).pose));
+    assert!(!inside(1.69) && inside(1.69 - REFERENCE_CHECK_STEP));
+    assert!((0..169).all(|k| inside(k as f64 * REFERENCE_CHECK_STEP)));
+
+    // From a file: the error names the file; a constant pose names `reference.pose`.
+    let dir = std::env::temp_dir().join(format!("rpr3-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("far.toml");
+    let far = "rpr3_run = 1\nduration = 1.0\n[reference]\nkind = \"constant\"\n\
+        pose = [150.0, 0.0, 0.0]\n[law]\nkind = \"clik-damped\"\n";
+    std::fs::write(&path, far).unwrap();
+    let e = RunFile::from_file(&path).unwrap().check().unwrap_err();
+    assert_eq!(at(&e), (Some("reference.pose"), Some(5)));
+    assert!(
+        e.to_string().starts_with(&format!(
+            "{}: line 5: reference.pose: x_d(t = 0.00 s) = (150.00, 0.00, 0.000) puts leg 1 at 150.11",
+            path.display()
+        )),
+        "{e}"
+    );
+    // A controller's start outside the strokes names `start`.
+    let start = "rpr3_run = 1\nduration = 1.0\nstart = [150.0, 0.0, 0.0]\n[reference]\n\
+        kind = \"constant\"\nrelative_to = \"home\"\npose = [0.0, 0.0, 0.0]\n[law]\n\
+        kind = \"joint-computed-torque\"\n";
+    let e = RunFile::from_toml(start, None, "s")
+        .unwrap()
+        .check()
+        .unwrap_err();
+    assert_eq!(at(&e), (Some("start"), Some(3)));
+    assert!(
+        e.to_string()
+            .contains("the start pose = (150.00, 0.00, 0.000) puts leg 1"),
+        "{e}"
+    );
+    // Not enforced: not checked.
+    let free = format!("{start}[simulation]\nenforce_strokes = false\n");
+    assert!(
+        RunFile::from_toml(&free, None, "s")
+            .unwrap()
+            .check()
+            .is_ok()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The outputs are checked against the output folder before a run: a missing folder that can
+/// be created passes; a file in the way, or an output that is a folder, names the key.
+#[test]
+fn outputs_that_cannot_be_written_are_refused_before_the_run() {
+    let text = "rpr3_run = 1\nduration = 0.1\n[reference]\nkind = \"constant\"\n\
+        relative_to = \"home\"\npose = [1.0, 0.0, 0.0]\n[law]\nkind = \"clik-inverse\"\n\
+        [output]\nlog = \"logs/deep/run.mcap\"\nsummary = \"run.md\"\n";
+    let run = RunFile::from_toml(text, None, "o").unwrap();
+    let dir = std::env::temp_dir().join(format!("rpr3-outputs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    assert!(run.check_outputs(&dir.join("not/yet")).is_ok());
+    std::fs::write(dir.join("logs"), "a file").unwrap();
+    let e = run.check_outputs(&dir).unwrap_err();
+    assert_eq!(at(&e), (Some("output.log"), Some(10)));
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "line 10: output.log: cannot write {0}/logs/deep/run.mcap: {0}/logs is a file, not a folder",
+            dir.display()
+        )
+    );
+    std::fs::create_dir_all(dir.join("sub/run.md")).unwrap();
+    let e = run.check_outputs(&dir.join("sub")).unwrap_err();
+    assert_eq!(at(&e), (Some("output.summary"), Some(11)));
+    assert!(e.to_string().ends_with("run.md: it is a folder"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Every shipped run file passes the checks before a run.
+#[test]
+fn every_shipped_run_file_passes_its_checks() {
+    for entry in std::fs::read_dir(examples().join("runs")).unwrap() {
+        let path = entry.unwrap().path();
+        let run = RunFile::from_file(&path).unwrap();
+        run.check()
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    }
+}

@@ -15,9 +15,16 @@ Subcommands (each takes ``--robot FILE``, a robot file; default the reference de
 - ``rpr3 log repair FILE``, ``rpr3 log info FILE``: a log cut short made whole; what a log holds.
 - ``rpr3 list``: the scenarios.
 - ``rpr3 kinematics``: the design's kinematics at the report's test poses, the singularity
-  loci, the dynamics and the scenario table, printed.
+  loci, the dynamics and the scenario table, printed; each step runs even when one before it
+  failed (a failed step is named, exit status 1).
 - ``rpr3 ik X Y PHI``: leg lengths, joint angles, det J_A; ``rpr3 fk Q1 Q2 Q3 [--all]``: the
-  direct kinematics (Newton from the home pose, or every assembly mode).
+  direct kinematics (Newton from the home pose, or every assembly mode); angles in rad in and
+  out, or degrees with ``--degrees``.
+- ``rpr3 check FILE``: a robot file or a run file validated without running it (a run file's
+  reference against the strokes, its outputs against ``--out``).
+- ``rpr3 --version``; every argument's unit in ``--help``. An option that does not apply to the
+  scenario is an error (``rpr3.run_scenario`` refuses it); a scenario without ``--out`` writes
+  no files.
 
 Other modules add subcommands: each is named in ``COMMAND_MODULES`` and defines
 ``add_commands(subparsers, common)`` (see ``rpr3._cli``).
@@ -28,6 +35,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
+import os
 import pathlib
 import sys
 import time
@@ -89,14 +97,45 @@ def report_poses(robot: rpr3.Robot) -> list[tuple[str, np.ndarray]]:
     return out
 
 
+# The failures a step of ``rpr3 kinematics`` reports and goes on from.
+_STEP_ERRORS = (ValueError, ArithmeticError, rpr3.Error)
+
+
+class _Steps:
+    """The steps of ``rpr3 kinematics``: each runs, a failure is printed with the step's name
+    and the next step runs; ``failed`` lists the steps that failed."""
+
+    def __init__(self) -> None:
+        self.failed: list[str] = []
+        self.total = 0
+
+    def run(self, name: str, step: Any, *args: Any) -> None:
+        """Run ``step(*args)``; an error of ``_STEP_ERRORS`` is printed as
+        ``step "NAME" FAILED: …`` and counted. Raises nothing of its own."""
+        self.total += 1
+        try:
+            step(*args)
+        except _STEP_ERRORS as err:
+            self.fail(name, err)
+
+    def fail(self, name: str, err: BaseException) -> None:
+        """Count the step ``name`` failed with ``err`` (printed). Raises nothing."""
+        print(f'  step "{name}" FAILED: {type(err).__name__}: {err}')
+        if name not in self.failed:
+            self.failed.append(name)
+
+
 def kinematics_report(robot: rpr3.Robot | None = None, label: str = "the reference design") -> int:
     """Print ``robot``'s kinematics, dynamics and scenario table (default: the reference design),
-    naming it ``label`` (``rpr3 kinematics``); returns the exit status 0. Raises what the calls
-    it makes raise (ValueError for bad arguments, OSError for files, an rpr3.Error subclass for a
-    numerical failure); ``main`` turns them into exit status 1.
+    naming it ``label`` (``rpr3 kinematics``). Each step (the test poses, the joint angles, the
+    singularity loci, the assembly modes, the dynamics, the scenarios) runs even when one before
+    it failed; a failed step is printed with its name. Returns the exit status: 0 when every step
+    ran, 1 when one failed (the failed steps are named on stderr). A run that stops (a leg leaving
+    its stroke under gravity) is a result, printed, not a failure. Raises nothing of its own.
     """
     robot = rpr3.Robot.reference() if robot is None else robot
     np.set_printoptions(precision=4, suppress=True)
+    steps = _Steps()
     print(f"rpr3 {rpr3.__version__} — {label.replace('the ', '', 1)}")
     print(f"  base anchors      {robot.base.tolist()}")
     print(f"  platform anchors  {np.round(robot.platform, 4).tolist()}")
@@ -107,37 +146,73 @@ def kinematics_report(robot: rpr3.Robot | None = None, label: str = "the referen
     )
     print(f"  strokes           {strokes}   mobility (Grübler) {robot.mobility}")
     print()
+    steps.run("test poses", _pose_table, robot, steps)
+    print()
+    steps.run("joint angles at home", _joint_angles, robot)
+    print()
+    steps.run("singularity loci", _singularity_loci, robot)
+    print()
+    steps.run("assembly modes at home", _home_modes, robot)
+    print()
+    dynamics(robot, steps)
+    print()
+    scenarios(robot, steps)
+    if steps.failed:
+        print(
+            f"rpr3 kinematics: {len(steps.failed)} of {steps.total} steps failed: "
+            f"{', '.join(steps.failed)}",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
+def _pose_table(robot: rpr3.Robot, steps: _Steps) -> None:
+    """The report's test poses: IK, strokes, det J_A, conditioning, DK, modes (a row that fails
+    is printed and counted as the step's failure)."""
     header = (
         f"{'pose':34s} {'x':>8s} {'y':>8s} {'phi':>8s} | {'q1':>8s} {'q2':>8s} {'q3':>8s} {'in':>3s} | "
         f"{'det J_A':>10s} {'cond':>7s} | {'DK it':>5s} {'DK err':>8s} {'modes':>5s}"
     )
+    print("The report's test poses (x, y, q in length units, phi in rad):")
     print(header)
     print("-" * len(header))
     for name, x in report_poses(robot):
-        q = robot.inverse_kinematics(x)
-        inside = "yes" if robot.within_strokes(q) else "NO"
-        det = robot.singularity_det(x)
-        cond = robot.conditioning(x)
         try:
-            sol, it, _res = robot.forward_kinematics(q, return_info=True)
-            err = float(np.abs(sol - x).max())
-            # Newton finds the mode nearest its start: past a singularity that is the mirror.
-            dk = f"{it:5d} {err:8.1e}" if err < 1e-6 else f"{it:5d} {'mirror':>8s}"
-        except rpr3.Error as e:
-            dk = f"{type(e).__name__:>14s}"
-        modes = robot.assembly_modes(q)
+            q = robot.inverse_kinematics(x)
+            inside = "yes" if robot.within_strokes(q) else "NO"
+            det = robot.singularity_det(x)
+            cond = robot.conditioning(x)
+            try:
+                sol, it, _res = robot.forward_kinematics(q, return_info=True)
+                err = float(np.abs(sol - x).max())
+                # Newton finds the mode nearest its start: past a singularity that is the mirror.
+                dk = f"{it:5d} {err:8.1e}" if err < 1e-6 else f"{it:5d} {'mirror':>8s}"
+            except rpr3.Error as e:
+                dk = f"{type(e).__name__:>14s}"
+            modes = robot.assembly_modes(q)
+        except _STEP_ERRORS as err:
+            print(f"{name:34s} {x[0]:8.3f} {x[1]:8.3f} {x[2]:8.4f} | ", end="")
+            steps.fail("test poses", err)
+            continue
         print(
             f"{name:34s} {x[0]:8.3f} {x[1]:8.3f} {x[2]:8.4f} | {q[0]:8.4f} {q[1]:8.4f} {q[2]:8.4f} {inside:>3s} | "
             f"{det:10.3e} {cond:7.4f} | {dk} {len(modes):5d}"
         )
-    print()
+
+
+def _joint_angles(robot: rpr3.Robot) -> None:
     a = robot.joint_angles(robot.home_pose)
     print("Joint angles at home (deg):")
     print(f"  alpha (base joints, absolute)   {np.degrees(a['alpha'])}")
     print(f"  gamma (platform joints, α − φ)  {np.degrees(a['gamma'])}")
     print(f"  theta (the report's DH angles)  {np.degrees(a['theta_dh'])}")
-    print()
-    print("Singularity loci det J_A = 0 (report figures 2.1–2.2):")
+
+
+def _singularity_loci(robot: rpr3.Robot) -> None:
+    print(
+        "Singularity loci det J_A = 0 (report figures 2.1–2.2; phi in rad, lengths in length units):"
+    )
     for phi in (0.0, -math.pi / 6, -math.pi / 3, 2 * math.pi / 3):
         c = robot.singularity_curve(phi)
         if c["kind"] == "circle":
@@ -149,22 +224,20 @@ def kinematics_report(robot: rpr3.Robot | None = None, label: str = "the referen
             )
         else:
             print(f"  phi = {phi:+.4f}: {c['kind']}")
-    print()
+
+
+def _home_modes(robot: rpr3.Robot) -> None:
     q = robot.inverse_kinematics(robot.home_pose)
     print("Assembly modes of the home leg lengths (x, y, phi; sign of det J_A):")
     for m in robot.assembly_modes(q):
         print(f"  {np.round(m, 6)}  {'+' if robot.singularity_det(m) > 0 else '-'}")
-    print()
-    dynamics(robot)
-    print()
-    scenarios(robot)
-    return 0
 
 
-def scenarios(robot: rpr3.Robot) -> None:
-    """Print the report's scenarios on ``robot`` and their summaries. Raises what the calls it makes
-    raise (ValueError for bad arguments, OSError for files, an rpr3.Error subclass for a
-    numerical failure); ``main`` turns them into exit status 1.
+def scenarios(robot: rpr3.Robot, steps: _Steps | None = None) -> None:
+    """Print the report's scenarios on ``robot`` and their summaries; a run that raises is
+    printed and counted in ``steps`` (step "scenario NAME"), the others still run. Without
+    ``steps`` the error is raised (ValueError for bad arguments, an rpr3.Error subclass for a
+    numerical failure).
     """
     print("The report's scenarios (errors ‖(x̃, ỹ, ℓφ̃)‖ in length units):")
     print(
@@ -187,7 +260,15 @@ def scenarios(robot: rpr3.Robot) -> None:
         if name.startswith("control"):
             runs.append((name, "Kp=20, Kv=10", {}))
     for name, variant, kw in runs:
-        r = rpr3.run_scenario(name, robot, **kw)
+        try:
+            r = rpr3.run_scenario(name, robot, **kw)
+        except _STEP_ERRORS as err:
+            if steps is None:
+                raise
+            print(f"  {name:34s} {variant:25s} ", end="")
+            steps.total += 1
+            steps.fail(f"scenario {name} ({variant})", err)
+            continue
         s = r.summary
         settle = "-" if s["settling_time"] is None else f"{s['settling_time']:.2f}"
         outcome = r.outcome if len(r.outcome) < 40 else r.outcome[:37] + "..."
@@ -197,32 +278,48 @@ def scenarios(robot: rpr3.Robot) -> None:
         )
 
 
-def dynamics(robot: rpr3.Robot) -> None:
-    """Print the dynamics of ``robot``: mass matrix, the three forms, free motion, a push. Raises
-    what the calls it makes raise (ValueError for bad arguments, OSError for files, an rpr3.Error
-    subclass for a numerical failure); ``main`` turns them into exit status 1.
+def dynamics(robot: rpr3.Robot, steps: _Steps | None = None) -> None:
+    """Print the dynamics of ``robot``: mass matrix, the three forms, free motion, a push; each a
+    step of ``steps`` (a failure printed and counted, the next part still runs; without
+    ``steps`` one is made and its failures only printed). A motion that leaves a stroke (a
+    design under gravity falls) is printed as a result. Raises nothing of its own.
     """
-    print("Dynamics (the design's parameters):")
+    steps = _Steps() if steps is None else steps
+    print("Dynamics (the design's parameters; forces in force units):")
+    steps.run("mass matrix", _mass_matrix, robot)
+    steps.run("forward dynamics", _forward_dynamics, robot)
+    steps.run("free motion", _free_motion, robot)
+    steps.run("constant push", _push, robot)
+
+
+def _mass_matrix(robot: rpr3.Robot) -> None:
     print(
         f"  mass matrix at home  {np.round(np.diag(robot.mass_matrix(robot.home_pose)), 4)} (diagonal)"
     )
+
+
+def _forward_dynamics(robot: rpr3.Robot) -> None:
     x = np.array([70.0, 40.0, -math.pi / 6])
     v = np.array([1.0, -0.5, 0.1])
     tau = np.array([10.0, -5.0, 3.0])
+    acc = {form: robot.forward_dynamics(x, v, tau, form) for form in ("minimal", "kkt", "quasi")}
+    spread = max(float(np.abs(acc[f] - acc["minimal"]).max()) for f in acc)
+    print(
+        f"  forward dynamics at x_d of test 1: {np.round(acc['minimal'], 6)}; "
+        f"the three forms differ by {spread:.1e}"
+    )
+
+
+def _free_motion(robot: rpr3.Robot) -> None:
+    """10 s of free motion from home (RK4, 1 ms) in the minimal and the KKT forms; a motion
+    that leaves a stroke (gravity) is printed as the result."""
     try:
-        acc = {
-            form: robot.forward_dynamics(x, v, tau, form) for form in ("minimal", "kkt", "quasi")
-        }
-        spread = max(float(np.abs(acc[f] - acc["minimal"]).max()) for f in acc)
-        print(
-            f"  forward dynamics at x_d of test 1: {np.round(acc['minimal'], 6)}; "
-            f"the three forms differ by {spread:.1e}"
-        )
-    except (ValueError, rpr3.Error) as err:
-        print(f"  forward dynamics at x_d of test 1: {type(err).__name__}: {err}")
-    t0 = time.perf_counter()
-    free = rpr3.simulate(robot, robot.home_pose, [2.0, -1.0, 0.1], None, duration=10.0, dt=1e-3)
-    wall = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        free = rpr3.simulate(robot, robot.home_pose, [2.0, -1.0, 0.1], None, duration=10.0, dt=1e-3)
+        wall = time.perf_counter() - t0
+    except rpr3.SimulationError as err:
+        print(f"  10 s free motion from home: stops: {err}; no energy drift to measure")
+        return
     e = free.kinetic_energy
     print(
         f"  10 s free motion, RK4 at 1 ms: energy drift {np.abs(e - e[0]).max() / e[0]:.1e} (relative), "
@@ -235,6 +332,9 @@ def dynamics(robot: rpr3.Robot) -> None:
         f"  same in the report's KKT form (Baumgarte + projection): loop-closure residual "
         f"<= {kkt.closure_residual.max():.1e}, pose differs from minimal by {np.abs(kkt.pose - free.pose).max():.1e}"
     )
+
+
+def _push(robot: rpr3.Robot) -> None:
     try:
         rpr3.simulate(robot, robot.home_pose, [0, 0, 0], [50.0, -20.0, -20.0], duration=10.0)
         print("  constant push (50, -20, -20): stays inside the strokes for 10 s")
@@ -370,34 +470,20 @@ def why_not_applicable(name: str, kw: dict, robot: rpr3.Robot) -> str | None:
     sentence, or None when it does.
 
     A scenario applies when its reference x_d(t), sampled every 10 ms, and the home pose (the
-    controllers' start) keep every leg inside its stroke. Test 1's pose is absolute (70, 40, −π/6);
-    the other references are relative to the design's home pose. Raises ValueError for an unknown
-    scenario or a bad override.
+    controllers' start) keep every leg inside its stroke: ``Robot.reference_stroke_exit``, the
+    core's check that run files also pass before they run (``RunFile.check``). Test 1's pose is
+    absolute (70, 40, −π/6); the other references are relative to the design's home pose.
+    Raises ValueError for an unknown scenario or a bad override.
     """
     which, duration = _SCENARIO_REFERENCES[name]
     duration = kw.get("duration", duration)
     ref = rpr3.Reference.report(which, robot, at=kw.get("at"))
-    ts = np.linspace(0.0, duration, int(round(duration / 0.01)) + 1)
-    poses = np.array([ref.sample(float(t))[0] for t in ts])
-    if name.startswith("control"):
-        ts, poses = np.concatenate([[np.nan], ts]), np.vstack([robot.home_pose, poses])
-    try:
-        q = robot.inverse_kinematics(poses)
-    except (ValueError, rpr3.Error) as e:
-        return f"its reference meets a degenerate pose ({e})"
-    lo, hi = robot.stroke[:, 0], robot.stroke[:, 1]
-    bad = (q < lo) | (q > hi)
-    if not bad.any():
+    start = robot.home_pose if name.startswith("control") else None
+    exit_ = robot.reference_stroke_exit(ref, duration, start)
+    if exit_ is None:
         return None
-    k = int(np.argmax(bad.any(axis=1)))
-    leg = int(np.argmax(bad[k]))
-    where = (
-        "the home pose (the controllers' start)" if np.isnan(ts[k]) else f"x_d(t = {ts[k]:.2f} s)"
-    )
-    x = poses[k]
-    return (
-        f"{where} = ({x[0]:.2f}, {x[1]:.2f}, {x[2]:.3f}) puts leg {leg + 1} at {q[k, leg]:.2f}, "
-        f"outside its stroke [{lo[leg]:g}, {hi[leg]:g}]"
+    return str(exit_["message"]).replace(
+        "the start pose", "the home pose (the controllers' start)", 1
     )
 
 
@@ -591,21 +677,52 @@ def cmd_run(args: argparse.Namespace) -> int:
     kw = {k: getattr(args, k) for k in _SCENARIO_OPTIONS if getattr(args, k) is not None}
     if args.at is not None:
         kw["at"] = tuple(args.at)
-    r = rpr3.run_scenario(args.scenario, robot, **kw)
+    if args.out:
+        _output_folder(args.out, "--out")
+    try:
+        # The core refuses an override that does not apply to the scenario (before running).
+        r = rpr3.run_scenario(args.scenario, robot, **kw)
+    except ValueError as err:
+        raise ValueError(_option_names(str(err), kw)) from None
     print(f"{r.name}: {len(r)} samples, {r.outcome}; {_verdict_line(r)}")
     print("\n".join(summary_lines(r.summary)))
     if getattr(args, "live", False):
         _cli_log.serve(r, robot, args)
     if args.out:
         out = pathlib.Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
         stem = args.scenario + "".join(f"-{k}{v}" for k, v in kw.items() if k != "at")
         files = _write_outputs(r, robot, out, stem, args.animate)
         print(f"wrote {', '.join(files)} to {out}/")
     elif args.animate:
         stem = args.scenario + "".join(f"-{k}{v}" for k, v in kw.items() if k != "at")
         print(f"wrote {_write_animation(r, robot, pathlib.Path(f'{stem}.{args.animate}'))}")
+    else:
+        print("no files written (--out DIR writes the picture and the log)")
     return r.exit_code
+
+
+def _option_names(message: str, kw: dict) -> str:
+    """``message`` of ``rpr3.run_scenario`` with an override's name written as the command's
+    option (``force_limit`` → ``--force-limit``) when it starts with one."""
+    for k in kw:
+        if message.startswith(f"{k} "):
+            return f"--{k.replace('_', '-')}" + message[len(k) :]
+    return message
+
+
+def _output_folder(path: str, option: str) -> pathlib.Path:
+    """The output folder ``path`` of ``option``, created (with its parents) before a run;
+    ValueError naming ``option`` when it is a file, or cannot be created or written."""
+    folder = pathlib.Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"{option} {path}: not a folder (a file is there)")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ValueError(f"{option} {path}: cannot create the folder ({err.strerror})") from None
+    if not os.access(folder, os.W_OK):
+        raise ValueError(f"{option} {path}: the folder is not writable")
+    return folder
 
 
 def cmd_run_file(args: argparse.Namespace) -> int:
@@ -629,17 +746,22 @@ def cmd_run_file(args: argparse.Namespace) -> int:
     _check_animate(args)
     robot = None if args.robot is None else load_robot(args)
     run = rpr3.load_run(args.scenario, robot)
+    out = args.out or "."
+    run.check()  # the reference against the strokes (run() checks it too)
+    if args.out:
+        _output_folder(args.out, "--out")
+    run.check_outputs(out)  # [output]'s files can be written under the folder
     r = run.run()
     print(
         f"{run.name} ({run.law}, robot {run.robot_source}): {len(r)} samples, {r.outcome}; "
         f"{_verdict_line(r)}"
     )
     print("\n".join(summary_lines(r.summary)))
-    written = write_outputs(run, r, args.out or ".")
+    written = write_outputs(run, r, out)
     if args.animate:
         # Next to the run file's picture (or named after the run when it names none).
         picture = pathlib.Path(run.outputs["picture"] or run.name)
-        path = pathlib.Path(args.out or ".") / picture.with_suffix(f".{args.animate}")
+        path = pathlib.Path(out) / picture.with_suffix(f".{args.animate}")
         path.parent.mkdir(parents=True, exist_ok=True)
         written.append(_write_animation(r, run.robot, path))
     if written:
@@ -665,56 +787,143 @@ def cmd_list(_args: argparse.Namespace) -> int:
     return 0
 
 
+def _angle_in(args: argparse.Namespace, value: float, name: str) -> float:
+    """An angle argument in rad: ``value`` read in degrees with ``--degrees``; in rad, a warning
+    on stderr when |value| > 2π (degrees given by mistake?). Raises nothing."""
+    if args.degrees:
+        return math.radians(value)
+    if abs(value) > 2 * math.pi:
+        print(
+            f"rpr3 {args.command}: warning: {name} = {value:g} rad is more than 2π "
+            "(angles are in rad; --degrees reads and prints degrees)",
+            file=sys.stderr,
+        )
+    return value
+
+
+def _angles_out(args: argparse.Namespace, a: Any) -> Any:
+    """Angles ``a`` [rad] in the command's unit: degrees with ``--degrees``, else rad."""
+    return np.degrees(a) if args.degrees else np.asarray(a)
+
+
 def cmd_ik(args: argparse.Namespace) -> int:
-    """``rpr3 ik X Y PHI``: print the leg lengths, joint angles [deg] and det J_A of the pose in
-    ``args``; returns 0, or 3 when the leg lengths are outside the strokes. Raises what the calls
-    it makes raise (ValueError for bad arguments, OSError for files, an rpr3.Error subclass for a
-    numerical failure); ``main`` turns them into exit status 1.
+    """``rpr3 ik X Y PHI [--degrees]``: print the leg lengths, joint angles and det J_A of the
+    pose in ``args`` (angles in rad, or degrees with ``--degrees``, in and out); returns 0, or 3
+    when the leg lengths are outside the strokes. Raises what the calls it makes raise
+    (ValueError for bad arguments, OSError for files, an rpr3.Error subclass for a numerical
+    failure); ``main`` turns them into exit status 1.
     """
     robot = load_robot(args)
-    x = np.array([args.x, args.y, args.phi])
+    x = np.array([args.x, args.y, _angle_in(args, args.phi, "PHI")])
     q = robot.inverse_kinematics(x)
     a = robot.joint_angles(x)
     print(
         f"q      = {np.round(q, 6)}  ({'inside' if robot.within_strokes(q) else 'OUTSIDE'} the strokes {robot.stroke.tolist()})"
     )
-    print(f"alpha  = {np.round(np.degrees(a['alpha']), 4)} deg")
-    print(f"gamma  = {np.round(np.degrees(a['gamma']), 4)} deg")
+    unit, digits = ("deg", 4) if args.degrees else ("rad", 6)
+    print(f"alpha  = {np.round(_angles_out(args, a['alpha']), digits)} {unit}")
+    print(f"gamma  = {np.round(_angles_out(args, a['gamma']), digits)} {unit}")
     print(f"det J_A = {robot.singularity_det(x):.6g}, conditioning {robot.conditioning(x):.4f}")
     return 0 if robot.within_strokes(q) else 3
 
 
 def cmd_fk(args: argparse.Namespace) -> int:
-    """``rpr3 fk Q1 Q2 Q3 [--all] [--guess X Y PHI]``: print the direct kinematics (Newton) or every
-    assembly mode of the leg lengths in ``args``; returns 0, or 1 when ``--all`` finds no mode
-    (as Newton's NoSolutionError does). Raises what the calls it makes raise
+    """``rpr3 fk Q1 Q2 Q3 [--all] [--guess X Y PHI] [--degrees]``: print the direct kinematics
+    (Newton) or every assembly mode of the leg lengths in ``args`` (phi in rad, or degrees with
+    ``--degrees``, for ``--guess`` and the poses printed); returns 0, or 1 when ``--all`` finds
+    no mode (as Newton's NoSolutionError does). Raises what the calls it makes raise
     (ValueError for bad arguments, OSError for files, an rpr3.Error subclass for a numerical
     failure); ``main`` turns them into exit status 1.
     """
     robot = load_robot(args)
     q = np.array([args.q1, args.q2, args.q3])
+    unit = "deg" if args.degrees else "rad"
+
+    def shown(pose: Any, digits: int) -> Any:
+        out = np.array(pose, dtype=float)
+        out[2] = _angles_out(args, out[2])
+        return np.round(out, digits)
+
     if args.all:
         modes = robot.assembly_modes(q)
-        print(f"{len(modes)} assembly modes:")
+        print(f"{len(modes)} assembly modes (x, y, phi [{unit}]):")
         for m in modes:
-            print(f"  {np.round(m, 6)}  det J_A {robot.singularity_det(m):+.4g}")
+            print(f"  {shown(m, 6)}  det J_A {robot.singularity_det(m):+.4g}")
         if len(modes) == 0:
             print(f"rpr3 fk: error: no pose realises the leg lengths {q.tolist()}", file=sys.stderr)
             return 1
         return 0
-    pose, it, res = robot.forward_kinematics(q, guess=args.guess, return_info=True)
-    print(f"pose = {np.round(pose, 9)}  ({it} Newton iterations, residual {res:.1e})")
+    guess = None
+    if args.guess is not None:
+        guess = [args.guess[0], args.guess[1], _angle_in(args, args.guess[2], "--guess PHI")]
+    pose, it, res = robot.forward_kinematics(q, guess=guess, return_info=True)
+    print(
+        f"pose = {shown(pose, 9)}  (x, y, phi [{unit}]; {it} Newton iterations, residual {res:.1e})"
+    )
     return 0
 
 
-EXIT_STATUS = """exit status:
-  0  success: the run reached its reference; the answer was found (inside the strokes)
-  1  error: a bad argument or file, or a numerical failure (no solution, no convergence)
+def cmd_check(args: argparse.Namespace) -> int:
+    """``rpr3 check FILE [--out DIR] [--robot FILE]``: validate a robot file or a run file
+    without running it and say what was checked; returns 0 when it is valid. A run file (it has
+    ``rpr3_run``) is read (every key), its reference checked against the strokes (every 10 ms,
+    ``RunFile.check``) and its outputs against the folder ``--out`` (default the current folder,
+    ``RunFile.check_outputs``). Raises ValueError naming the file, the key and the line (``main``
+    prints it, exit status 1), OSError when the file cannot be read.
+    """
+    path = pathlib.Path(args.file)
+    text = path.read_text(encoding="utf-8")
+    if any(line.split("=")[0].strip() == "rpr3_run" for line in text.splitlines()):
+        robot = None if args.robot is None else load_robot(args)
+        run = rpr3.load_run(path, robot)
+        out = args.out or "."
+        run.check()
+        run.check_outputs(out)
+        files = [str(v) for v in run.outputs.values() if v]
+        print(f"{path}: a valid run file")
+        print(
+            f"  read: every key (run {run.name!r}, {run.law}, {run.duration:g} s, "
+            f"robot {run.robot_source})"
+        )
+        print("  reference: sampled every 10 ms, every leg inside its stroke")
+        print(
+            f"  outputs: {', '.join(files)} can be written under {out}/"
+            if files
+            else "  outputs: none named (no [output] table)"
+        )
+        return 0
+    robot = rpr3.Robot.from_file(path)
+    q = robot.inverse_kinematics(robot.home_pose)
+    print(f"{path}: a valid robot file")
+    print("  read: every key (geometry, strokes, inertias, friction, gravity)")
+    print(
+        f"  home pose {np.round(robot.home_pose, 4).tolist()} (x, y [length], phi [rad]): legs "
+        f"{np.round(q, 4).tolist()}, {'inside' if robot.within_strokes(q) else 'OUTSIDE'} "
+        f"the strokes {robot.stroke.tolist()}"
+    )
+    return 0
+
+
+EXIT_STATUS = """units: lengths (x, y, leg lengths q) in the robot file's length unit, angles in rad
+  (ik/fk: --degrees reads and prints degrees), time in s, forces in the robot's force unit.
+
+exit status:
+  0  success: the run reached its reference; the answer was found (inside the strokes);
+     `check`: the file is valid; `kinematics`: every step ran
+  1  error: a bad argument or file, or a numerical failure (no solution, no convergence);
+     an option that does not apply to the scenario; a run file's reference that leaves the
+     strokes or an output that cannot be written (refused before the run);
+     `kinematics`: a step failed (each named, the others still ran)
   2  usage: an unknown command or option
   3  the run ran to its end but did not reach its reference within its tolerance;
      `ik`: the pose's leg lengths are outside the strokes
   4  the run ended in another assembly mode than its reference
   5  the run stopped early (a leg left its stroke, a singularity, a numerical failure)"""
+
+_SUB: dict[str, Any] = {
+    "formatter_class": argparse.RawDescriptionHelpFormatter,
+    "epilog": EXIT_STATUS,
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -724,15 +933,26 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="rpr3",
         description="The planar 3-RPR manipulator: the report's scenarios, logs and pictures.",
-        epilog=EXIT_STATUS,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        **_SUB,
     )
+    p.add_argument("--version", action="version", version=f"rpr3 {rpr3.__version__}")
     common = common_options()
     sub = p.add_subparsers(dest="command")
     d = sub.add_parser(
-        "demo", parents=[common], help="every scenario of the report → PNGs, logs and summary.md"
+        "demo",
+        parents=[common],
+        help="every scenario of the report → PNGs, logs and summary.md",
+        description="Every scenario of the report on the robot: one PNG and one MCAP log per "
+        "run and summary.md (the table of findings) in DIR. On another design the scenarios "
+        "whose reference leaves the strokes are skipped, and the summary says why.",
+        **_SUB,
     )
-    d.add_argument("--out", default="out", help="output folder (default: out)")
+    d.add_argument(
+        "--out",
+        default="out",
+        metavar="DIR",
+        help="output folder, created if missing (default: out)",
+    )
     d.add_argument(
         "--animate",
         nargs="?",
@@ -741,25 +961,77 @@ def build_parser() -> argparse.ArgumentParser:
         help="also write each run's animation next to its PNG (GIF by default; MP4 needs ffmpeg)",
     )
     d.set_defaults(func=cmd_demo)
-    r = sub.add_parser("run", parents=[common], help="run one scenario, or a run file")
+    r = sub.add_parser(
+        "run",
+        parents=[common],
+        help="run one scenario, or a run file",
+        description="Run one of the report's scenarios (its defaults changed by the options "
+        "below; an option that does not apply to the scenario is an error) or a run file "
+        "(FILE.toml: it sets its own options; its reference and outputs are checked before "
+        "it runs). Prints the summary; exits with the run's verdict (below).",
+        **_SUB,
+    )
     r.add_argument(
         "scenario",
         metavar="SCENARIO|FILE.toml",
         help=f"a scenario ({', '.join(rpr3.scenarios())}) or a run file",
     )
-    r.add_argument("--law", choices=("inverse", "transpose", "damped"))
-    r.add_argument("--gain", type=float)
-    r.add_argument("--damping", type=float)
-    r.add_argument("--dt", type=float)
-    r.add_argument("--duration", type=float)
-    r.add_argument("--method", choices=("euler", "rk4"))
-    r.add_argument("--at", type=float, nargs=2, metavar=("X", "Y"))
-    r.add_argument("--kp", type=float)
-    r.add_argument("--kv", type=float)
-    r.add_argument("--force-limit", dest="force_limit", type=float)
+    g = r.add_argument_group("CLIK scenarios (clik-*)")
+    g.add_argument(
+        "--law",
+        choices=("inverse", "transpose", "damped"),
+        help="the CLIK law (default: inverse)",
+    )
+    g.add_argument(
+        "--gain",
+        type=float,
+        metavar="K",
+        help="the CLIK gain K = K·I [1/s] (default: 1; clik-test3: 20)",
+    )
+    g.add_argument(
+        "--damping",
+        type=float,
+        metavar="k",
+        help="the damped law's damping k [length²] (--law damped only; default: 1)",
+    )
+    g.add_argument(
+        "--method",
+        choices=("euler", "rk4"),
+        help="the CLIK integration rule (default: euler)",
+    )
+    g.add_argument(
+        "--at",
+        type=float,
+        nargs=2,
+        metavar=("X", "Y"),
+        help="clik-test3 only: the centre (x, y) [length] of its rotation (default: the home pose's)",
+    )
+    c = r.add_argument_group("controller scenarios (control-*)")
+    c.add_argument("--kp", type=float, help="the controller's gain K_p = kp·I [1/s²] (default: 20)")
+    c.add_argument("--kv", type=float, help="the controller's gain K_v = kv·I [1/s] (default: 10)")
+    c.add_argument(
+        "--force-limit",
+        dest="force_limit",
+        type=float,
+        metavar="F",
+        help="operational-space scenarios only: |τ_i| <= F [force] by a QP at every step "
+        "(default: none; control-operational-test2-limited: 100)",
+    )
+    b = r.add_argument_group("every scenario")
+    b.add_argument(
+        "--dt", type=float, help="the step [s] (default: 0.001; controllers: the control period)"
+    )
+    b.add_argument(
+        "--duration",
+        type=float,
+        help="the run's duration [s] (default: the scenario's, 10 s or 20 s; clik-test3: 12 s)",
+    )
     r.add_argument(
         "--out",
-        help="write the picture (and log) here; a run file's outputs (default: the current folder)",
+        metavar="DIR",
+        help="write the run's picture (PNG) and log (MCAP) into DIR, created if missing; "
+        "checked before the run. A scenario without --out writes no files; a run file "
+        "writes the files its [output] table names under DIR (default: the current folder)",
     )
     r.add_argument(
         "--animate",
@@ -772,20 +1044,78 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _cli_log.add_live_arguments(r)
     r.set_defaults(func=cmd_run, parser=r)
-    sub.add_parser("list", parents=[common], help="the scenarios").set_defaults(func=cmd_list)
     sub.add_parser(
-        "kinematics", parents=[common], help="print the kinematics, dynamics and scenario table"
-    ).set_defaults(func=lambda a: kinematics_report(load_robot(a), robot_label(a)))
-    i = sub.add_parser("ik", parents=[common], help="inverse kinematics of a pose")
-    for n in ("x", "y", "phi"):
-        i.add_argument(n, type=float)
+        "list", parents=[common], help="the scenarios", description="Print the scenarios' names."
+    ).set_defaults(func=cmd_list)
+    k = sub.add_parser(
+        "kinematics",
+        parents=[common],
+        help="print the kinematics, dynamics and scenario table",
+        description="The design's kinematics at the report's test poses, the singularity loci, "
+        "the assembly modes at home, the dynamics and the scenario table, printed. Each step "
+        "runs even when one before it failed; a failed step is named (exit status 1).",
+        **_SUB,
+    )
+    k.set_defaults(func=lambda a: kinematics_report(load_robot(a), robot_label(a)))
+    degrees = argparse.ArgumentParser(add_help=False)
+    degrees.add_argument(
+        "--degrees",
+        action="store_true",
+        help="angles in degrees, in and out (default: rad)",
+    )
+    i = sub.add_parser(
+        "ik",
+        parents=[common, degrees],
+        help="inverse kinematics of a pose",
+        description="The leg lengths, joint angles, det J_A and conditioning of the pose "
+        "(X, Y, PHI). Exits 3 when the leg lengths are outside the strokes.",
+        **_SUB,
+    )
+    i.add_argument("x", metavar="X", type=float, help="the platform's x [length]")
+    i.add_argument("y", metavar="Y", type=float, help="the platform's y [length]")
+    i.add_argument(
+        "phi",
+        metavar="PHI",
+        type=float,
+        help="the platform's orientation [rad; deg with --degrees] (a warning when |PHI| > 2π rad)",
+    )
     i.set_defaults(func=cmd_ik)
-    f = sub.add_parser("fk", parents=[common], help="direct kinematics of leg lengths")
+    f = sub.add_parser(
+        "fk",
+        parents=[common, degrees],
+        help="direct kinematics of leg lengths",
+        description="The pose (x, y, phi) of the leg lengths (Q1, Q2, Q3): Newton from the home "
+        "pose (or --guess), or every assembly mode (--all; exits 1 when there is none).",
+        **_SUB,
+    )
     for n in ("q1", "q2", "q3"):
-        f.add_argument(n, type=float)
-    f.add_argument("--guess", type=float, nargs=3, metavar=("X", "Y", "PHI"))
+        f.add_argument(n, metavar=n.upper(), type=float, help=f"leg {n[1]}'s length [length]")
+    f.add_argument(
+        "--guess",
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "PHI"),
+        help="Newton's start [length, length, rad; PHI in deg with --degrees] (default: the home pose)",
+    )
     f.add_argument("--all", action="store_true", help="every assembly mode")
     f.set_defaults(func=cmd_fk)
+    ch = sub.add_parser(
+        "check",
+        parents=[common],
+        help="validate a robot file or a run file without running it",
+        description="Read and check a robot file or a run file (every key; a run file's "
+        "reference against the strokes, sampled every 10 ms, and its outputs against the "
+        "output folder) and say what was checked. Exits 0 when valid, 1 with the error "
+        "(file, key and line) otherwise.",
+        **_SUB,
+    )
+    ch.add_argument("file", metavar="FILE", help="a robot file or a run file (TOML)")
+    ch.add_argument(
+        "--out",
+        metavar="DIR",
+        help="a run file's output folder to check its outputs against (default: the current folder)",
+    )
+    ch.set_defaults(func=cmd_check)
     for module in COMMAND_MODULES:
         importlib.import_module(module).add_commands(sub, common)
     _cli_log.register(sub)

@@ -636,6 +636,24 @@ class Robot:
         length, …] and their rates. Raises ValueError for non-finite input, SingularityError for
         a leg of zero length.
         """
+    def reference_stroke_exit(
+        self, reference: Reference, duration: float, start: _ArrayLike | None = None
+    ) -> _StrokeExit | None:
+        """The first sample of ``reference`` over [0, ``duration``] s, every 10 ms (both ends
+        included), that puts a leg outside its stroke, after ``start`` (3,) when given (a
+        controller's initial pose): ``{"t": float | None (None: the start), "pose": (3,),
+        "leg": int (0-based), "length": float, "stroke": (min, max), "message": str}``, or None
+        when every sample is inside. The check ``RunFile.check`` makes and ``rpr3 demo`` uses
+        to skip scenarios. Raises ValueError for a non-finite ``start``.
+        """
+
+class _StrokeExit(TypedDict):
+    t: float | None
+    pose: _F64
+    leg: int
+    length: float
+    stroke: tuple[float, float]
+    message: str
 
 @final
 class Trajectory:
@@ -1165,9 +1183,21 @@ class RunFile:
         """The outputs to write: ``{"log", "picture", "summary"}``, each a file name relative to the
         output folder, or None.
         """
+    def check(self) -> None:
+        """Check the run without running it: its reference, sampled every 10 ms, and a
+        controller's start keep every leg inside its stroke (``Robot.reference_stroke_exit``;
+        not checked for a controller with ``enforce_strokes = false``). Raises ValueError naming
+        the file, the key (``reference.poses[2]``, ``reference.pose``, ``start``) and the line.
+        """
+    def check_outputs(self, out: str | os.PathLike[str]) -> None:
+        """Check that the outputs the run names can be written under the folder ``out``: each
+        file's folder exists or can be created, and is writable. Raises ValueError naming the
+        file, the key (``output.log``, ...) and the line.
+        """
     def run(self) -> ScenarioResult:
-        """Run it (the GIL is released): a ScenarioResult. A run that stops early (a singularity, a
-        stroke left) is a result whose ``outcome`` says why; it raises nothing of its own.
+        """Run it (the GIL is released) after ``check()``: a ScenarioResult. A run that stops
+        early (a singularity, a stroke left) is a result whose ``outcome`` says why. Raises
+        ValueError (``check``'s) for a reference that leaves the strokes.
         """
 
 def load_run(path: str | os.PathLike[str], robot: Robot | None = None) -> RunFile:

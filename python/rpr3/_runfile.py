@@ -81,14 +81,16 @@ def write_outputs(
     run: RunFile, result: ScenarioResult, out: str | os.PathLike[str]
 ) -> list[pathlib.Path]:
     """Write the outputs ``run`` names (log, picture, summary) for ``result`` under the folder
-    ``out``; returns the paths written. The picture needs matplotlib (``rpr3[plot]``). Raises
+    ``out`` (their folders created: ``run.check_outputs(out)`` checks before a run that they
+    can be); returns the paths written. The picture needs matplotlib (``rpr3[plot]``). Raises
     OSError when a file cannot be written, ImportError for a picture without matplotlib.
     """
     folder = pathlib.Path(out)
     written = []
     outputs = run.outputs
-    if any(outputs.values()):
-        folder.mkdir(parents=True, exist_ok=True)
+    for name in outputs.values():
+        if name:
+            (folder / str(name)).parent.mkdir(parents=True, exist_ok=True)
     if outputs["log"]:
         path = folder / outputs["log"]
         result.to_mcap(str(path), run.robot)
@@ -120,11 +122,16 @@ def run_file(
     current folder; ``None`` writes nothing).
 
     ``robot`` replaces the robot the file names (references relative to the home pose follow
-    it). Returns the ``ScenarioResult`` (time series, ``outcome``, ``summary``). Raises
-    ``ValueError`` naming the file, the key and the line for a bad file; ``OSError`` when a
-    file cannot be read or written.
+    it). Before the run, its reference is checked against the strokes (``RunFile.check``) and
+    its outputs against ``out`` (``RunFile.check_outputs``). Returns the ``ScenarioResult``
+    (time series, ``outcome``, ``summary``). Raises ``ValueError`` naming the file, the key and
+    the line for a bad file, a reference that leaves the strokes or an output that cannot be
+    written; ``OSError`` when a file cannot be read or written.
     """
     run = _rpr3.load_run(path, robot)
+    run.check()
+    if out is not None:
+        run.check_outputs(out)
     result = run.run()
     if out is not None:
         write_outputs(run, result, out)

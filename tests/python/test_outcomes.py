@@ -10,44 +10,42 @@ import rpr3
 import rpr3.examples
 from cli_runner import rpr3_cli
 
-LEAVES_ITS_STROKE = """\
+# The reference stays inside the strokes (leg 1 at 83.3 at the target: checked before the run),
+# but the underdamped controller (K_v small) overshoots it and a leg leaves its stroke.
+OVERSHOOTS_ITS_STROKE = """\
 rpr3_run = 1
-name = "leaves-its-stroke"
-duration = 4.0
-dt = 0.001
+name = "overshoots"
+duration = 3.0
 
 [reference]
-kind = "waypoints"
-timing = "quintic"
+kind = "constant"
 relative_to = "home"
-t = [0.0, 3.0]
-poses = [[0.0, 0.0, 0.0], [60.0, 0.0, 0.0]]
+pose = [30.0, 0.0, 0.0]
 
 [law]
 kind = "operational-computed-torque"
 kp = 100.0
-kv = 20.0
+kv = 2.0
 """
 
 
 def test_a_run_file_that_leaves_a_stroke_fails(tmp_path):
-    # Its reference leaves the strokes: refused before the run, naming the key and line.
-    f = tmp_path / "leave.toml"
-    f.write_text(LEAVES_ITS_STROKE)
+    # (A run file whose reference itself leaves the strokes is refused before the run:
+    # test_cli_command.py.)
+    f = tmp_path / "overshoot.toml"
+    f.write_text(OVERSHOOTS_ITS_STROKE)
     p = rpr3_cli("run", f, "--out", tmp_path / "out", cwd=tmp_path)
-    assert p.returncode == 1, p.stdout + p.stderr
-    assert "line 11: reference.poses[1]" in p.stderr and "outside its stroke" in p.stderr
-    # A run file whose run stops early (the shipped clik-test3: the inverse law meets J_A
-    # singular inside the strokes): exit 5, and the result says so.
-    shipped = rpr3.examples.path("runs/clik-test3.toml")
-    p = rpr3_cli("run", shipped, "--out", tmp_path / "out3", cwd=tmp_path)
     assert p.returncode == 5, p.stdout + p.stderr
-    assert "singular J_A" in p.stdout and "stopped: STOPPED early" in p.stdout
-    r = rpr3.run_file(shipped, out=None)
+    assert "left its stroke" in p.stdout and "stopped: STOPPED early" in p.stdout
+    r = rpr3.run_file(f, out=None)
     assert (r.verdict, r.ok, r.exit_code) == ("stopped", False, 5)
-    # Independently: it ended before its 12 s, where |det J_A| had fallen to near zero.
-    assert r.t[-1] < 12.0 - 1e-9
-    assert abs(r.det_jacobian[-1]) < 1e-2 * abs(r.det_jacobian[0])
+    # Independently: the run ended before its duration, with a leg length past the stroke's
+    # upper bound at the next step (the last recorded one is still inside), while the
+    # reference's own leg lengths are inside.
+    robot = rpr3.Robot.reference()
+    assert r.t[-1] < 3.0 - 1e-9
+    assert r.leg_lengths[-1].max() > 89.0
+    assert robot.within_strokes(robot.inverse_kinematics(r.reference[-1]))
 
 
 def test_clik_far_from_its_target_is_not_reached():

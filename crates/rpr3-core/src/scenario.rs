@@ -182,7 +182,63 @@ fn summarise(robot: &Robot, r: &mut ScenarioResult) {
     };
 }
 
-/// Run a named scenario on `robot` (the plant).
+/// Refuse the overrides that do not apply to the scenario `name` (an unknown name is left to
+/// [`run_scenario`]): CLIK scenarios take `law`, `gain`, `damping` (the damped law only),
+/// `dt`, `duration`, `method`, `at` (`clik-test3` only) and `tolerance`; controllers take
+/// `kp`, `kv`, `dt`, `duration`, `force_limit` (the operational-space scenarios only), `model`
+/// and `tolerance`. The error names the first override that does not apply.
+pub fn check_applicable(name: &str, o: &ScenarioOptions) -> Result<(), ScenarioError> {
+    let clik = name.starts_with("clik-");
+    let given: [(&str, bool, &str); 9] = [
+        ("law", o.law.is_some(), "a CLIK law"),
+        ("gain", o.gain.is_some(), "the CLIK gain K"),
+        ("method", o.method.is_some(), "the CLIK integration rule"),
+        ("at", o.at.is_some(), "clik-test3's centre"),
+        ("damping", o.damping.is_some(), "the damped law's k"),
+        ("kp", o.kp.is_some(), "a controller's gain K_p"),
+        ("kv", o.kv.is_some(), "a controller's gain K_v"),
+        (
+            "force_limit",
+            o.force_limit.is_some(),
+            "the operational-space controller's force limit",
+        ),
+        ("model", o.model.is_some(), "a controller's own model"),
+    ];
+    for (key, set, what) in given {
+        if !set || !SCENARIOS.contains(&name) {
+            continue;
+        }
+        let applies = match key {
+            "law" | "gain" | "method" => clik,
+            "at" => name == "clik-test3",
+            "damping" => clik && o.law == Some(ClikLaw::Damped),
+            "kp" | "kv" | "model" => !clik,
+            _ => name.starts_with("control-operational"),
+        };
+        if !applies {
+            let why = match key {
+                "damping" if clik => "it applies to the damped law only (law = damped)".to_string(),
+                "force_limit" if !clik => {
+                    "it applies to the operational-space scenarios only".to_string()
+                }
+                "at" if clik => "it applies to clik-test3 only".to_string(),
+                _ if clik => "a CLIK scenario takes law, gain, damping, dt, duration, method, at \
+                              (clik-test3) and tolerance"
+                    .to_string(),
+                _ => "a controller scenario takes kp, kv, dt, duration, force_limit \
+                      (operational space), model and tolerance"
+                    .to_string(),
+            };
+            return Err(ScenarioError(format!(
+                "{key} ({what}) does not apply to {name}: {why}"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Run a named scenario on `robot` (the plant). An override that does not apply to the
+/// scenario is an error ([`check_applicable`]), never silently ignored.
 ///
 /// ```
 /// use rpr3_core::{Robot, scenario::{run_scenario, ScenarioOptions}};
@@ -222,6 +278,7 @@ pub fn run_scenario(
             return Err(ScenarioError(format!("at must be finite, got ({x}, {y})")));
         }
     }
+    check_applicable(name, o)?;
     let x0 = robot.home_pose();
     match name {
         "clik-test1" | "clik-test2" | "clik-test3" => {

@@ -2,7 +2,7 @@
 //! `Robot.from_toml`, `Robot.to_toml`, `Robot.to_mjcf`, `Robot.mujoco_state`,
 //! `rpr3.load_run` → `rpr3.RunFile`.
 
-use crate::control::PyScenarioResult;
+use crate::control::{PyReference, PyScenarioResult};
 use crate::convert::vec3;
 use crate::errors::{file, kin, value};
 use crate::robot::PyRobot;
@@ -11,7 +11,7 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rpr3_core as core;
-use rpr3_core::files::run::{ControllerKind, RunFile, RunLaw};
+use rpr3_core::files::run::{ControllerKind, RunFile, RunLaw, reference_stroke_exit};
 use rpr3_core::mjcf::MjcfSettings;
 use std::path::PathBuf;
 
@@ -78,6 +78,35 @@ impl PyRobot {
                 tolerance,
             })
             .map_err(|e| value(e.to_string()))
+    }
+
+    /// The first sample of ``reference`` over [0, ``duration``] s, every 10 ms (both ends
+    /// included), that puts a leg outside its stroke, after ``start`` (3,) when given (a
+    /// controller's initial pose): a dict ``{"t": float | None (None: the start), "pose":
+    /// (3,), "leg": int (0-based), "length": float, "stroke": (min, max), "message": str}``,
+    /// or None when every sample is inside. The check ``RunFile.check`` makes and
+    /// ``rpr3 demo`` uses to skip scenarios. Raises ValueError for a non-finite ``start``.
+    #[pyo3(signature = (reference, duration, start=None))]
+    fn reference_stroke_exit<'py>(
+        &self,
+        py: Python<'py>,
+        reference: &PyReference,
+        duration: f64,
+        start: Option<Arr<'py>>,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let start = start.map(|s| vec3(&s, "start")).transpose()?;
+        let Some(e) = reference_stroke_exit(&self.inner, reference, duration, start.as_ref())
+        else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("t", e.t)?;
+        d.set_item("pose", Array1::from_vec(e.pose.as_slice().to_vec()).into_pyarray(py))?;
+        d.set_item("leg", e.leg)?;
+        d.set_item("length", e.length)?;
+        d.set_item("stroke", (e.stroke.min, e.stroke.max))?;
+        d.set_item("message", e.to_string())?;
+        Ok(Some(d))
     }
 
     /// MuJoCo's ``(qpos, qvel)``, each (9,), of the model of ``to_mjcf`` for the platform
@@ -171,8 +200,23 @@ impl PyRunFile {
         }
         Ok(d)
     }
-    /// Run it (the GIL is released): a ``ScenarioResult``. A run that stops early (a
-    /// singularity, a stroke left) is a result whose ``outcome`` says why.
+    /// Check the run without running it: its reference, sampled every 10 ms, and a
+    /// controller's start keep every leg inside its stroke (``Robot.reference_stroke_exit``;
+    /// not checked for a controller with ``enforce_strokes = false``). Raises ValueError
+    /// naming the file, the key (``reference.poses[2]``, ``reference.pose``, ``start``) and
+    /// the line.
+    fn check(&self) -> PyResult<()> {
+        self.inner.check().map_err(|e| file(e, None))
+    }
+    /// Check that the outputs the run names can be written under the folder ``out``: each
+    /// file's folder exists or can be created, and is writable. Raises ValueError naming the
+    /// file, the key (``output.log``, ...) and the line.
+    fn check_outputs(&self, out: PathBuf) -> PyResult<()> {
+        self.inner.check_outputs(&out).map_err(|e| file(e, None))
+    }
+    /// Run it (the GIL is released) after ``check()``: a ``ScenarioResult``. A run that stops
+    /// early (a singularity, a stroke left) is a result whose ``outcome`` says why. Raises
+    /// ValueError (``check``'s) for a reference that leaves the strokes.
     fn run(&self, py: Python<'_>) -> PyResult<PyScenarioResult> {
         let inner = py.detach(|| self.inner.run()).map_err(|e| value(e.0))?;
         Ok(PyScenarioResult { inner })

@@ -45,7 +45,11 @@
 //! ```
 //!
 //! Every key is checked ([`FileError`] names the key and the line of anything missing,
-//! unknown, mistyped or out of range).
+//! unknown, mistyped or out of range). Before a run, [`RunFile::check`] samples the reference
+//! every [`REFERENCE_CHECK_STEP`] (10 ms, as `rpr3 demo` checks the report's scenarios) and
+//! refuses a reference (or a controller's start) that puts a leg outside its stroke, naming
+//! the key and line of the waypoint, pose or table; [`RunFile::check_outputs`] refuses output
+//! paths that cannot be written under an output folder. [`RunFile::run`] calls `check` first.
 
 use super::robot::robot_from_table;
 use super::{Doc, FileError, Item, Place, Table, read_text};
@@ -57,7 +61,7 @@ use crate::control::{
 use crate::integrate::AdaptiveSettings;
 use crate::math::{Mat3, Pose, Vec3};
 use crate::reference::{Constant, Quintic, RefSample, Reference, Sampled, Sine, Sinusoids};
-use crate::robot::Robot;
+use crate::robot::{Robot, Stroke};
 use crate::scenario::{
     Controller, ScenarioError, ScenarioResult, clik_result, controller_result, simulate_controller,
 };
@@ -208,6 +212,117 @@ pub struct RunFile {
     pub law: RunLaw,
     /// The outputs.
     pub outputs: RunOutputs,
+    /// Where the checked values are written in the file (for [`RunFile::check`]'s errors).
+    places: RunPlaces,
+}
+
+/// The keys and lines of a run file's reference, start and outputs.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct RunPlaces {
+    /// The file, when the run came from one.
+    file: Option<PathBuf>,
+    /// `(t_k, place)`: a stroke left at `t <= t_k` (and after the previous `t`) is named by
+    /// this place (a waypoint's pose; the constant pose; the sinusoids' table).
+    reference: Vec<(f64, Place)>,
+    /// `start` (its line, or the file's top when absent: the home pose).
+    start: Option<Place>,
+    /// `output.log`, `output.picture`, `output.summary`.
+    outputs: [Option<Place>; 3],
+}
+
+/// The step at which [`RunFile::check`] samples a reference [s]: 10 ms, as `rpr3 demo` checks
+/// whether a report scenario applies to a design.
+pub const REFERENCE_CHECK_STEP: f64 = 0.01;
+
+/// Where a motion first puts a leg outside its stroke ([`reference_stroke_exit`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrokeExit {
+    /// The sample's time [s]; `None` for the start pose.
+    pub t: Option<f64>,
+    /// The pose there [length, length, rad].
+    pub pose: Pose,
+    /// The leg (0-based index; messages count from 1).
+    pub leg: usize,
+    /// Its length there [length].
+    pub length: f64,
+    /// Its stroke.
+    pub stroke: Stroke,
+}
+
+impl std::fmt::Display for StrokeExit {
+    /// `x_d(t = 1.23 s) = (x, y, φ) puts leg 2 at 95.02, outside its stroke [30, 90]`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.pose;
+        match self.t {
+            Some(t) => write!(f, "x_d(t = {t:.2} s)")?,
+            None => write!(f, "the start pose")?,
+        }
+        write!(
+            f,
+            " = ({:.2}, {:.2}, {:.3}) puts leg {} at {:.2}, outside its stroke [{}, {}]",
+            x[0],
+            x[1],
+            x[2],
+            self.leg + 1,
+            self.length,
+            self.stroke.min,
+            self.stroke.max
+        )
+    }
+}
+
+/// The first sample of `reference` over `[0, duration]` (every [`REFERENCE_CHECK_STEP`]:
+/// `round(duration / step) + 1` evenly spaced times, both ends included) whose leg lengths
+/// leave `robot`'s strokes, after `start` when given (a controller's initial pose); `None`
+/// when every sample is inside (a non-finite length counts as outside). The one check of
+/// `rpr3 demo` (which scenarios apply to a design) and of [`RunFile::check`].
+///
+/// ```
+/// use rpr3_core::{Pose, Robot};
+/// use rpr3_core::files::run::reference_stroke_exit;
+/// use rpr3_core::reference::Constant;
+/// let r = Robot::reference();
+/// assert!(reference_stroke_exit(&r, &Constant(r.home_pose()), 1.0, None).is_none());
+/// let far = Constant(Pose::new(150.0, 0.0, 0.0));
+/// let e = reference_stroke_exit(&r, &far, 1.0, None).unwrap();
+/// assert_eq!((e.t, e.leg), (Some(0.0), 0));
+/// assert!(e.to_string().starts_with("x_d(t = 0.00 s) = (150.00, 0.00, 0.000) puts leg 1 at 150.11"));
+/// ```
+pub fn reference_stroke_exit(
+    robot: &Robot,
+    reference: &dyn Reference,
+    duration: f64,
+    start: Option<&Pose>,
+) -> Option<StrokeExit> {
+    let exit = |t: Option<f64>, pose: Pose| -> Option<StrokeExit> {
+        let q = robot.leg_lengths(&pose);
+        (0..3)
+            .find(|&i| !robot.strokes()[i].contains(q[i]))
+            .map(|leg| StrokeExit {
+                t,
+                pose,
+                leg,
+                length: q[leg],
+                stroke: robot.strokes()[leg],
+            })
+    };
+    if let Some(e) = start.and_then(|x| exit(None, *x)) {
+        return Some(e);
+    }
+    let duration = if duration.is_finite() && duration > 0.0 {
+        duration
+    } else {
+        0.0
+    };
+    let intervals = (duration / REFERENCE_CHECK_STEP).round() as usize;
+    (0..=intervals).find_map(|k| {
+        let t = if intervals == 0 {
+            0.0
+        } else {
+            duration * k as f64 / intervals as f64
+        };
+        exit(Some(t), reference.sample(t).pose)
+    })
 }
 
 fn robot_value(
@@ -282,7 +397,10 @@ fn pose(item: &Item<'_, '_>, key: &str) -> Result<Pose, FileError> {
     Ok(Pose::from(item.numbers::<3>(key)?))
 }
 
-fn read_reference(t: &Table<'_, '_>, home: &Pose) -> Result<RunReference, FileError> {
+/// The reference and, per part of it, the time up to which that part is named in errors.
+type ReadReference = (RunReference, Vec<(f64, Place)>);
+
+fn read_reference(t: &Table<'_, '_>, home: &Pose) -> Result<ReadReference, FileError> {
     let kind = t
         .choice("kind", &["constant", "waypoints", "sinusoids"])?
         .ok_or_else(|| {
@@ -294,9 +412,11 @@ fn read_reference(t: &Table<'_, '_>, home: &Pose) -> Result<RunReference, FileEr
         Some("home") => *home,
         _ => Pose::zeros(),
     };
+    let mut places = Vec::new();
     let r = match kind {
         "constant" => {
             let p = pose(&t.require("pose")?, &t.key("pose"))?;
+            places.push((f64::INFINITY, t.place_of("pose")));
             RunReference::Constant(Constant(origin + p))
         }
         "waypoints" => {
@@ -337,7 +457,9 @@ fn read_reference(t: &Table<'_, '_>, home: &Pose) -> Result<RunReference, FileEr
             }
             let mut pv = Vec::with_capacity(poses.len());
             for (k, it) in poses.iter().enumerate() {
-                pv.push(origin + pose(it, &format!("{}[{k}]", t.key("poses")))?);
+                let key = format!("{}[{k}]", t.key("poses"));
+                pv.push(origin + pose(it, &key)?);
+                places.push((tv[k], Place { key, line: it.line }));
             }
             match timing {
                 "quintic" => RunReference::Quintic(QuinticChain::new(&tv, &pv)),
@@ -380,13 +502,14 @@ fn read_reference(t: &Table<'_, '_>, home: &Pose) -> Result<RunReference, FileEr
                     });
                 }
             }
+            places.push((f64::INFINITY, t.place()));
             RunReference::Sinusoids(Sinusoids {
                 offset: origin + offset,
                 terms,
             })
         }
     };
-    Ok(r)
+    Ok((r, places))
 }
 
 impl RunFile {
@@ -464,13 +587,20 @@ impl RunFile {
             )));
         }
         let start = root.numbers::<3>("start")?.map(Pose::from);
-        let reference = {
+        let start_place = root.place_of("start");
+        let (reference, reference_places) = {
             let t = root
                 .table("reference")?
                 .ok_or_else(|| root.place().error("missing the [reference] table"))?;
             let r = read_reference(&t, &home)?;
             t.finish()?;
             r
+        };
+        let mut places = RunPlaces {
+            file: None,
+            reference: reference_places,
+            start: None,
+            outputs: [None, None, None],
         };
         let lt = root
             .table("law")?
@@ -618,6 +748,7 @@ impl RunFile {
                 }
                 st.finish()?;
             }
+            places.start = Some(start_place);
             RunLaw::Controller {
                 kind,
                 gains,
@@ -646,6 +777,11 @@ impl RunFile {
             outputs.log = path("log")?;
             outputs.picture = path("picture")?;
             outputs.summary = path("summary")?;
+            for (k, key) in ["log", "picture", "summary"].into_iter().enumerate() {
+                if ot.has(key) {
+                    places.outputs[k] = Some(ot.place_of(key));
+                }
+            }
             ot.finish()?;
         }
         root.finish()?;
@@ -656,6 +792,7 @@ impl RunFile {
             reference,
             law,
             outputs,
+            places,
         })
     }
 
@@ -672,13 +809,125 @@ impl RunFile {
         let stem = path
             .file_stem()
             .map_or_else(|| "run".to_string(), |s| s.to_string_lossy().into_owned());
-        Self::from_toml_on(&text, path.parent(), &stem, robot).map_err(|e| match e {
-            // Errors of a robot file it names already carry that file.
-            e @ (FileError::Io { .. }
-            | FileError::Syntax { file: Some(_), .. }
-            | FileError::Invalid { file: Some(_), .. }) => e,
-            e => e.in_file(path),
-        })
+        let mut run =
+            Self::from_toml_on(&text, path.parent(), &stem, robot).map_err(|e| match e {
+                // Errors of a robot file it names already carry that file.
+                e @ (FileError::Io { .. }
+                | FileError::Syntax { file: Some(_), .. }
+                | FileError::Invalid { file: Some(_), .. }) => e,
+                e => e.in_file(path),
+            })?;
+        run.places.file = Some(path.to_path_buf());
+        Ok(run)
+    }
+
+    /// An error at `place`, attributed to the run's file when it came from one.
+    fn error_at(&self, place: &Place, message: String) -> FileError {
+        let e = place.error(message);
+        match &self.places.file {
+            Some(f) => e.in_file(f),
+            None => e,
+        }
+    }
+
+    /// Check the run before running it: its reference, sampled every
+    /// [`REFERENCE_CHECK_STEP`] over its duration ([`reference_stroke_exit`]), and a
+    /// controller's start pose (`start`, default the home pose) keep every leg inside its
+    /// stroke. A controller run with `[simulation] enforce_strokes = false` is not checked
+    /// (the strokes do not stop it). `Err` names the key and line: the waypoint the motion
+    /// was heading to (`reference.poses[k]`), the constant `reference.pose`, the
+    /// `[reference]` table of sinusoids, or `start`.
+    ///
+    /// ```
+    /// use rpr3_core::files::run::RunFile;
+    /// let text = "rpr3_run = 1\nduration = 4.0\n[reference]\nkind = \"waypoints\"\n\
+    ///     timing = \"quintic\"\nrelative_to = \"home\"\nt = [0.0, 3.0]\n\
+    ///     poses = [[0.0, 0.0, 0.0], [60.0, 0.0, 0.0]]\n[law]\nkind = \"clik-inverse\"\n";
+    /// let run = RunFile::from_toml(text, None, "leaves").unwrap();
+    /// let e = run.check().unwrap_err();
+    /// assert_eq!((e.key(), e.line()), (Some("reference.poses[1]"), Some(8)));
+    /// assert!(e.to_string().contains("puts leg 1 at"), "{e}");
+    /// assert!(run.run().is_err());
+    /// ```
+    pub fn check(&self) -> Result<(), FileError> {
+        let start = match &self.law {
+            RunLaw::Controller { simulation, .. } if !simulation.enforce_strokes => {
+                return Ok(());
+            }
+            RunLaw::Controller { start, .. } => {
+                Some(start.unwrap_or_else(|| self.robot.home_pose()))
+            }
+            RunLaw::Clik(_) => None,
+        };
+        let Some(exit) = reference_stroke_exit(
+            &self.robot,
+            &self.reference,
+            self.duration(),
+            start.as_ref(),
+        ) else {
+            return Ok(());
+        };
+        let checked = format!(
+            "(the reference is checked every {} s against the strokes before the run)",
+            REFERENCE_CHECK_STEP
+        );
+        match exit.t {
+            None => {
+                let place = self.places.start.clone().unwrap_or(Place {
+                    key: "start".into(),
+                    line: 1,
+                });
+                Err(self.error_at(
+                    &place,
+                    format!("{exit}: a controller starts there at rest (default: the home pose)"),
+                ))
+            }
+            Some(t) => {
+                let place = self
+                    .places
+                    .reference
+                    .iter()
+                    .find(|(tk, _)| t <= *tk)
+                    .or(self.places.reference.last())
+                    .map_or(
+                        Place {
+                            key: "reference".into(),
+                            line: 1,
+                        },
+                        |(_, p)| p.clone(),
+                    );
+                Err(self.error_at(&place, format!("{exit} {checked}")))
+            }
+        }
+    }
+
+    /// Check that the outputs the run names can be written under the folder `out` before
+    /// running: each file's folder exists or can be created (its nearest existing ancestor
+    /// is a folder, writable), and the file is not a folder. `Err` names the key
+    /// (`output.log`, …) and its line.
+    pub fn check_outputs(&self, out: &Path) -> Result<(), FileError> {
+        let o = &self.outputs;
+        for (k, (key, path)) in [
+            ("log", &o.log),
+            ("picture", &o.picture),
+            ("summary", &o.summary),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let Some(path) = path else { continue };
+            let place = self.places.outputs[k].clone().unwrap_or(Place {
+                key: format!("output.{key}"),
+                line: 1,
+            });
+            let full = out.join(path);
+            if let Err(why) = writable(&full) {
+                return Err(
+                    self.error_at(&place, format!("cannot write {}: {why}", full.display()))
+                );
+            }
+        }
+        Ok(())
     }
 
     /// The duration of the run (s).
@@ -691,9 +940,11 @@ impl RunFile {
 
     /// Run it: CLIK ([`crate::clik()`]) or the controller against the plant
     /// ([`simulate_controller`]), as a [`ScenarioResult`] (the same type as the report's
-    /// scenarios). A run that stops early (a singularity, a stroke left) is a result whose
-    /// `outcome` says why; `Err` only for settings the solvers reject.
+    /// scenarios), after [`RunFile::check`]. A run that stops early (a singularity, a stroke
+    /// left) is a result whose `outcome` says why; `Err` for a reference that leaves the
+    /// strokes (`check`'s error, with its key and line) and for settings the solvers reject.
     pub fn run(&self) -> Result<ScenarioResult, ScenarioError> {
+        self.check().map_err(|e| ScenarioError(e.to_string()))?;
         let robot = &self.robot;
         match &self.law {
             RunLaw::Clik(settings) => {
@@ -759,4 +1010,32 @@ impl RunFile {
             }
         }
     }
+}
+
+/// Whether a file can be written at `path`: `Err` says why not (it is a folder; a folder on
+/// its way is a file; the nearest existing folder is not writable).
+fn writable(path: &Path) -> Result<(), String> {
+    if path.is_dir() {
+        return Err("it is a folder".into());
+    }
+    let mut dir = path.parent();
+    while let Some(d) = dir {
+        let d = if d.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            d
+        };
+        match std::fs::metadata(d) {
+            Ok(m) if m.is_dir() => {
+                return if m.permissions().readonly() {
+                    Err(format!("the folder {} is read-only", d.display()))
+                } else {
+                    Ok(())
+                };
+            }
+            Ok(_) => return Err(format!("{} is a file, not a folder", d.display())),
+            Err(_) => dir = d.parent(),
+        }
+    }
+    Ok(())
 }
