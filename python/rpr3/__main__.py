@@ -496,8 +496,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     _check_animate(args)
     robot = load_robot(args)
     label = robot_label(args)
-    out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _output_folder(args.out, "--out")
     runs = demo_runs(robot)
     bar = Progress(len(runs), "rpr3 demo")
     rows = []
@@ -920,10 +919,18 @@ exit status:
   4  the run ended in another assembly mode than its reference
   5  the run stopped early (a leg left its stroke, a singularity, a numerical failure)"""
 
-_SUB: dict[str, Any] = {
-    "formatter_class": argparse.RawDescriptionHelpFormatter,
-    "epilog": EXIT_STATUS,
-}
+
+class _Formatter(argparse.HelpFormatter):
+    """argparse's help, with the descriptions wrapped and the epilog (``EXIT_STATUS``) kept as
+    written."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        if text == EXIT_STATUS:
+            return "".join(indent + line for line in text.splitlines(keepends=True))
+        return super()._fill_text(text, width, indent)
+
+
+_SUB: dict[str, Any] = {"formatter_class": _Formatter, "epilog": EXIT_STATUS}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -992,7 +999,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--damping",
         type=float,
         metavar="k",
-        help="the damped law's damping k [length²] (--law damped only; default: 1)",
+        help="the damped law's damping k, as in J Jᵀ + k² I (J's units; --law damped only; "
+        "default: 1)",
     )
     g.add_argument(
         "--method",
