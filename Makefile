@@ -6,8 +6,17 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+# The distributions (make wheel): the abi3 wheel and the sdist.
+DIST   := target/dist
+# One release build of the module serves `make develop` and `make wheel`: both run maturin
+# with these options (zig as C compiler and linker for glibc 2.28's symbols, the manylinux
+# compliance check on), so cargo finds the same profile, features, target and linker, and
+# the wheel costs no second build. manylinux_2_28 (glibc 2.28): pip >= 20.3 installs it on
+# Debian 10+, Ubuntu 18.10+, RHEL/Alma/Rocky 8+; it is the oldest of the PyPA's maintained
+# manylinux images, the glibc-2.17 one (manylinux2014) being CentOS 7's, end of life.
+MATURIN_WHEEL := --zig --compatibility manylinux_2_28 --auditwheel check
 
-.PHONY: demo test docs lint lint-rust lint-python test-rust test-rust-minimal test-python bench-build bench develop clean fuzz-long design-sweep-10k bench-design test-rust-chain test-python-chain render-deps
+.PHONY: demo test docs lint lint-rust lint-python test-rust test-rust-minimal test-python bench-build bench develop clean fuzz-long design-sweep-10k bench-design test-rust-chain test-python-chain render-deps wheel package-crate
 
 $(STAMP): requirements-dev.txt
 	$(PYTHON) -m venv $(VENV)
@@ -15,9 +24,31 @@ $(STAMP): requirements-dev.txt
 	$(PY) -m pip install -q -r requirements-dev.txt
 	touch $@
 
-## Build the Python module (release) into .venv.
+## Build the Python module (release) into .venv, editable (python/rpr3 is the package): pip
+## runs maturin's build with $(MATURIN_WHEEL), the same cargo build as `make wheel`'s. (A module
+## left by a build before abi3, _rpr3.cpython-*.so, would be imported before _rpr3.abi3.so.)
 develop: $(STAMP)
-	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/maturin develop --release -q
+	rm -f python/rpr3/_rpr3.cpython-*.so
+	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH MATURIN_PEP517_ARGS="$(MATURIN_WHEEL)" \
+	  $(PY) -m pip install -q --no-build-isolation --no-deps --editable .
+
+## The distributions → target/dist: the abi3 wheel (every CPython >= 3.9 on x86-64 Linux,
+## manylinux_2_28, checked) from `make develop`'s cargo build, the sdist; twine check on both.
+## tests/python/test_wheel.py installs the wheel in a fresh venv without cargo.
+wheel: develop
+	rm -rf $(DIST)
+	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
+	  $(VENV)/bin/maturin build --release $(MATURIN_WHEEL) -i $(abspath $(PY)) --out $(DIST)
+	$(VENV)/bin/maturin sdist --out $(DIST)
+	$(VENV)/bin/twine check --strict $(DIST)/*
+
+## The core crate as published: `cargo package` (the package's files listed, built on its
+## own in target/debug: a dev build without debug info) and the registry's checks of
+## `cargo publish --dry-run` (not built twice). --allow-dirty: a working tree with edits
+## packages too. The workspace's tests/ and benches/ are not in the package (cargo says so).
+package-crate:
+	CARGO_PROFILE_DEV_DEBUG=false cargo package -p rpr3-core --allow-dirty
+	cargo publish -p rpr3-core --dry-run --allow-dirty --no-verify
 
 ## The main job on the reference design: every scenario of the report → out/ (PNGs, logs,
 ## summary.md).
@@ -25,18 +56,20 @@ demo: develop
 	$(PY) -m rpr3 demo --out out
 
 ## Every test: the core's unit, property, reference and doc tests; the Python tests and the
-## stubs check; the benchmarks are built (not run); the documentation site built strict.
-## Two chains run side by side, each step of a chain after the other: the Rust one (rustfmt,
-## clippy, cargo test, the benchmarks built, the build without default features: all in
-## target/debug) and the Python one (.venv, the module built by maturin in target/release,
-## ruff, pytest, stubtest, the site). Cargo locks target/debug and target/release separately,
-## so the two chains' builds do not wait for each other; pip's downloads, the compiler's serial
+## stubs check; the benchmarks are built (not run); the crate packaged; the wheel and sdist
+## built and checked, the wheel installed and run without cargo; the documentation site built
+## strict. Two chains run side by side, each step of a chain after the other: the Rust one
+## (rustfmt, clippy, cargo test, the benchmarks built, the build without default features, the
+## crate packaged: all in target/debug) and the Python one (.venv, the module built by maturin
+## in target/x86_64-unknown-linux-gnu/release, the wheel, ruff, pytest, stubtest, the site).
+## Cargo locks the two build folders separately, so the two chains' builds do not wait for
+## each other; pip's downloads, the compiler's serial
 ## stretches, the test runs' tails and pytest's single thread leave a core free for the other.
 test:
 	$(MAKE) -j2 --no-print-directory test-rust-chain test-python-chain
 
 test-rust-chain:
-	$(MAKE) -j1 --no-print-directory lint-rust test-rust bench-build test-rust-minimal
+	$(MAKE) -j1 --no-print-directory lint-rust test-rust bench-build test-rust-minimal package-crate
 
 test-python-chain:
 	$(MAKE) -j1 --no-print-directory $(STAMP) render-deps lint-python test-python docs
@@ -92,7 +125,7 @@ fuzz-long: develop
 	PROPTEST_CASES=20000 RPR3_FUZZ_RANDOM=1 cargo test -p rpr3-core --release --test fuzz
 	RPR3_FUZZ_EXAMPLES=500 RPR3_FUZZ_RANDOM=1 $(PY) -m pytest -q tests/python/test_fuzz.py
 
-test-python: develop
+test-python: develop wheel
 	$(PY) -m pytest -q
 	$(PY) -m mypy.stubtest rpr3
 

@@ -35,6 +35,9 @@
 //! # Ok::<(), rpr3_core::KinematicsError>(())
 //! ```
 #![warn(missing_docs)]
+// docs.rs (nightly, `--cfg docsrs`, see Cargo.toml) marks each feature-gated item with its
+// feature.
+#![cfg_attr(docsrs, feature(doc_cfg))]
 // `!(x > 0.0)` is how this crate rejects NaN together with the out-of-range values: deliberate.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 // The leg index `i` reads several per-leg arrays at once (base, arms, legs, strokes): kept as an index.
@@ -65,6 +68,11 @@ pub mod singularity;
 pub mod state;
 pub mod verdict;
 pub mod workspace;
+
+/// The examples of the crate's own README (its crates.io page), run as doctests.
+#[cfg(all(doctest, feature = "mcap"))]
+#[doc = include_str!("../README.md")]
+pub struct CrateReadmeDoctests;
 
 pub use clik::{ClikError, ClikIntegrator, ClikLaw, ClikOutcome, ClikRun, ClikSettings, clik};
 pub use closure::{LoopClosure, NullSpaceBasis, NullSpaceFacts, PassiveRates};
