@@ -47,7 +47,13 @@ def serve(result: object, robot: rpr3.Robot, args: argparse.Namespace) -> None:
             if not server.wait_for_client(timeout=args.wait):
                 print("no client connected; playing anyway", flush=True)
         stats = rpr3.serve_live(result, server, robot)  # type: ignore[arg-type]
-        print(f"served {stats['steps']} steps ({stats['messages']} messages)")
+        print(f"served {stats['steps']} steps ({stats['messages']} messages)", flush=True)
+    if server.cut_off:
+        n, them = server.cut_off, "them" if server.cut_off > 1 else "it"
+        print(
+            f"{n} client{'s' if n > 1 else ''} had stopped reading and {'were' if n > 1 else 'was'} "
+            f"cut off at the end (the messages queued for {them} dropped)"
+        )
 
 
 def cmd_repair(args: argparse.Namespace) -> int:

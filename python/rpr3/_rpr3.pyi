@@ -1451,7 +1451,10 @@ def repair_log(
 @final
 class LiveServer:
     """A live view of runs for Foxglove: a WebSocket server ("Open connection → Foxglove WebSocket →
-    ``url``") serving each run given to it, paced to wall time.
+    ``url``") serving each run given to it, paced to wall time. No client can stall it: one that
+    stops reading (a backgrounded browser tab) has at most 16384 messages queued (about 5 MB; the
+    oldest dropped to make room), the run keeps its pace, and ``close()`` takes at most 0.6 s,
+    cutting off the clients that do not read (``cut_off``).
     """
 
     def __new__(
@@ -1476,8 +1479,15 @@ class LiveServer:
         after the first) or ``timeout`` [s] has passed. Returns whether a client subscribed.
         Raises ValueError for a negative time.
         """
+    @property
+    def cut_off(self) -> int:
+        """Clients cut off when the server closed: they had stopped reading, and what was queued
+        for them was dropped (0 while it is open)."""
     def close(self) -> None:
-        """Stop serving (the clients are disconnected). Closing twice does nothing; raises nothing."""
+        """Stop serving, in at most 0.6 s: the reading clients get what is queued for them
+        (0.3 s), then the clients are disconnected; those that have not closed 0.3 s later are
+        cut off (``cut_off``). Closing twice does nothing; raises nothing.
+        """
     def __enter__(self) -> LiveServer:
         """The server itself, for a ``with`` block."""
     def __exit__(self, *_args: object) -> bool:

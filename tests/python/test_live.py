@@ -13,6 +13,7 @@ import os
 import pathlib
 import shutil
 import subprocess
+import sys
 import time
 
 import numpy as np
@@ -177,7 +178,8 @@ def test_live_arguments_are_checked(tmp_path):
 def test_the_command_line_serves_a_run_live_and_repairs_a_log(tmp_path):
     args = ("--duration", 0.2, "--live", "--port", 0, "--speed", "inf", "--wait", 0)
     p = rpr3_cli("run", "clik-test1", *args, timeout=120)
-    assert p.returncode == 0, p.stderr
+    # 0.2 s is too short to reach the target: exit status 3 (not reached), served all the same.
+    assert p.returncode == 3, p.stderr
     assert "live view on ws://127.0.0.1:" in p.stdout and "served 201 steps" in p.stdout
     log = tmp_path / "whole.mcap"
     rpr3.run_scenario("clik-test1", duration=0.2).to_mcap(log)
@@ -186,3 +188,96 @@ def test_the_command_line_serves_a_run_live_and_repairs_a_log(tmp_path):
     (tmp_path / "junk.mcap").write_bytes(b"junk")
     p = rpr3_cli("log", "repair", tmp_path / "junk.mcap")
     assert p.returncode == 1 and "not an MCAP file" in p.stderr, p.stderr
+
+
+def test_no_client_can_stall_the_command(node, tmp_path):
+    """Issue 28.6: ``rpr3 run --live`` with two reading clients, one that subscribes and then
+    stops reading (its socket paused, the connection kept open: a backgrounded browser tab) and
+    one that leaves half-way. The run keeps its pace, the command exits within 1 s of the run's
+    end and says it cut the stalled client off, and the readers get every message at speed 1.
+    The run is long enough (8 s, ~7 MB) that the stalled client's socket fills (the kernel keeps
+    about 4 MB for a socket that is not read)."""
+    duration = 8.0
+    command = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "rpr3",
+            "run",
+            "control-operational-test2",
+            "--duration",
+            str(duration),
+            "--live",
+            "--port",
+            "0",
+            "--speed",
+            "1",
+            "--wait",
+            "30",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+    )
+    peers = None
+    try:
+        assert command.stdout is not None
+        stamped: list[tuple[float, str]] = []
+        for line in command.stdout:
+            stamped.append((time.perf_counter(), line))
+            if line.startswith("waiting up to"):
+                break
+        url = next(w for _, line in stamped for w in line.split() if w.startswith("ws://"))
+        out = tmp_path / "peers.json"
+        peers = subprocess.Popen(
+            [
+                node,
+                str(RENDER / "live_peer.js"),
+                url.rstrip(":"),
+                str(out),
+                "read,read,stall,leave",
+                "--leave-after",
+                "1",
+                "--stall-for",
+                str(duration + 2.5),
+                "--timeout",
+                "60",
+            ],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        assert peers.stdout is not None and peers.stdout.readline() == "subscribed\n"
+        subscribed = time.perf_counter()
+        for line in command.stdout:
+            stamped.append((time.perf_counter(), line))
+        assert command.wait(timeout=30) == 0, command.stderr.read() if command.stderr else ""
+        exited = time.perf_counter()
+        assert peers.wait(timeout=30) == 0
+    finally:
+        for p in (command, peers):
+            if p is not None and p.poll() is None:
+                p.kill()
+    served = next(t for t, line in stamped if line.startswith("served "))
+    text = "".join(line for _, line in stamped)
+    # Paced to wall time (the wait for the subscriptions to settle first), not held.
+    assert duration * 0.95 <= served - subscribed <= duration + 3.0, (served - subscribed, text)
+    assert exited - served < 1.0, (exited - served, text)
+    assert "1 client had stopped reading and was cut off" in text, text
+    reports = json.loads(out.read_text())
+    steps = round(duration / 1e-3) + 1
+    per_step = ("/rpr/platform", "/rpr/legs", "/rpr/error", "/rpr/reference", "/rpr/jacobian")
+    end_ns = str(round(duration * 1e9))
+    for r in reports:
+        if r["mode"] == "read":
+            # Every message, to the last (the run's outcome event included).
+            assert r["closedBy"] == "server", r
+            for topic in per_step:
+                assert r["counts"][topic] == steps, (topic, r["counts"])
+                assert r["last"][topic] == end_ns, (topic, r["last"])
+            assert r["counts"]["/rpr/events"] >= 1 and r["times"] == steps, r
+        elif r["mode"] == "leave":
+            assert r["closedBy"] == "self" and 0 < r["counts"]["/rpr/platform"] < steps, r
+        else:
+            # What the kernel had buffered, then the close: far from the whole run.
+            assert r["closedBy"] == "server" and r["counts"].get("/rpr/platform", 0) < steps, r

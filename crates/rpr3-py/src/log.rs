@@ -674,11 +674,17 @@ impl<'py> LogTarget<'py> {
 /// ``host`` (default "127.0.0.1"), ``port`` (default 8765; 0 picks a free one). Raises
 /// ValueError for a speed that is not > 0, ``rpr3.LogError`` when the server cannot start (the
 /// port is taken). ``close()`` (or a ``with`` block) stops it.
+///
+/// No client can stall it: a client that stops reading (a backgrounded browser tab) has at most
+/// 16384 messages queued (about 5 MB; the oldest are dropped to make room) and the run keeps its
+/// pace; ``close()`` takes at most 0.6 s, cutting off the clients that do not read
+/// (``cut_off``).
 #[pyclass(name = "LiveServer", module = "rpr3")]
 pub struct PyLiveServer {
     inner: Option<clog::LiveServer>,
     url: String,
     port: u16,
+    cut_off: usize,
 }
 
 impl PyLiveServer {
@@ -696,6 +702,7 @@ impl PyLiveServer {
             host: host.unwrap_or_else(|| live_defaults().host),
             port,
             speed,
+            ..live_defaults()
         };
         let server = py
             .detach(|| clog::LiveServer::start(&settings))
@@ -704,6 +711,7 @@ impl PyLiveServer {
             url: server.url(),
             port: server.port(),
             inner: Some(server),
+            cut_off: 0,
         })
     }
 
@@ -739,10 +747,19 @@ impl PyLiveServer {
         Ok(py.detach(|| server.wait_for_client(timeout, settle)))
     }
 
-    /// Stop serving (the clients are disconnected). Closing twice does nothing.
+    /// Clients cut off when the server closed: they had stopped reading, and what was queued
+    /// for them was dropped (0 while it is open).
+    #[getter]
+    fn cut_off(&self) -> usize {
+        self.cut_off
+    }
+
+    /// Stop serving, in at most 0.6 s: the reading clients get what is queued for them (0.3 s),
+    /// then the clients are disconnected; those that have not closed 0.3 s later are cut off
+    /// (``cut_off``). Closing twice does nothing.
     fn close(&mut self, py: Python<'_>) {
         if let Some(s) = self.inner.take() {
-            py.detach(|| s.stop());
+            self.cut_off = py.detach(|| s.stop());
         }
     }
 
