@@ -98,7 +98,7 @@ def report_poses(robot: rpr3.Robot) -> list[tuple[str, np.ndarray]]:
 
 
 # The failures a step of ``rpr3 kinematics`` reports and goes on from.
-_STEP_ERRORS = (ValueError, ArithmeticError, rpr3.Error)
+_STEP_ERRORS: tuple[type[Exception], ...] = (ValueError, ArithmeticError, rpr3.Error)
 
 
 class _Steps:
