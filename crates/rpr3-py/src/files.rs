@@ -101,7 +101,10 @@ impl PyRobot {
         };
         let d = PyDict::new(py);
         d.set_item("t", e.t)?;
-        d.set_item("pose", Array1::from_vec(e.pose.as_slice().to_vec()).into_pyarray(py))?;
+        d.set_item(
+            "pose",
+            Array1::from_vec(e.pose.as_slice().to_vec()).into_pyarray(py),
+        )?;
         d.set_item("leg", e.leg)?;
         d.set_item("length", e.length)?;
         d.set_item("stroke", (e.stroke.min, e.stroke.max))?;
