@@ -168,7 +168,8 @@ pub(crate) fn check_magic(buf: &[u8]) -> Result<(), LogError> {
 }
 
 /// The largest ratio of a chunk's uncompressed to compressed size accepted (lz4 reaches about
-/// 255; rpr3's logs about 3): a damaged size field must not make the reader allocate more.
+/// 255; rpr3's logs about 3 to 5, and 80 with zstd when every step is the same): a damaged
+/// size field must not make the reader allocate more.
 const MAX_CHUNK_RATIO: u64 = 1024;
 
 /// The length of the prefix of `buf` (an MCAP file) whose chunks declare sane sizes, and why

@@ -1192,3 +1192,38 @@ fn runs_with_signals_of_different_lengths_log_their_complete_steps() {
     let back = read_log_bytes(&log_to_vec(&robot, &tr, &LogSettings::default())).unwrap();
     assert!(same(&back.vec3("pose").unwrap(), &tr.pose[..4]));
 }
+
+#[test]
+fn a_log_of_identical_steps_compresses_within_the_readers_ratio_bound() {
+    // zstd's best case on rpr3's logs: every step the same (a run held still, t not moving).
+    // Its chunks stay far inside the ratio the reader accepts (MAX_CHUNK_RATIO), so a whole
+    // file is never taken for a damaged one.
+    let robot = Robot::reference();
+    for compression in [Compression::Zstd, Compression::Lz4] {
+        let s = LogSettings {
+            compression,
+            scene: false,
+            ..Default::default()
+        };
+        let mut log = Logger::new(Cursor::new(Vec::new()), &robot, &s).unwrap();
+        let step = Step {
+            t: 0.0,
+            pose: robot.home_pose(),
+            ..Default::default()
+        };
+        for _ in 0..30_000 {
+            log.log_step(&step).unwrap();
+        }
+        let (c, _) = log.finish_into_inner().unwrap();
+        let bytes = c.into_inner();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        for ci in &summary.chunk_indexes {
+            assert!(
+                ci.uncompressed_size < 200 * ci.compressed_size,
+                "{compression:?}"
+            );
+        }
+        let back = read_log_bytes(&bytes).unwrap();
+        assert!(back.complete && back.len() == 30_000, "{compression:?}");
+    }
+}
