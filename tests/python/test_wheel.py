@@ -147,7 +147,17 @@ def installed(wheel, tmp_path_factory) -> tuple[pathlib.Path, dict[str, str]]:
     env = _without_rust(venv)
     py = str(venv / "bin" / "python")
     subprocess.run(
-        [py, "-m", "pip", "install", "-q", "--disable-pip-version-check", f"{wheel}[plot,design]"],
+        # --no-compile: no .pyc of every installed package written up front (half the time).
+        [
+            py,
+            "-m",
+            "pip",
+            "install",
+            "-q",
+            "--no-compile",
+            "--disable-pip-version-check",
+            f"{wheel}[plot,design]",
+        ],
         check=True,
         timeout=900,
         env=env,
