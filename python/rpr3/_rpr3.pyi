@@ -1453,7 +1453,7 @@ class LiveServer:
     """A live view of runs for Foxglove: a WebSocket server ("Open connection → Foxglove WebSocket →
     ``url``") serving each run given to it, paced to wall time. No client can stall it: one that
     stops reading (a backgrounded browser tab) has at most 16384 messages queued (about 5 MB; the
-    oldest dropped to make room), the run keeps its pace, and ``close()`` takes at most 0.6 s,
+    oldest dropped to make room), the run keeps its pace, and ``close()`` takes at most 0.5 s,
     cutting off the clients that do not read (``cut_off``).
     """
 
@@ -1484,8 +1484,8 @@ class LiveServer:
         """Clients cut off when the server closed: they had stopped reading, and what was queued
         for them was dropped (0 while it is open)."""
     def close(self) -> None:
-        """Stop serving, in at most 0.6 s: the reading clients get what is queued for them
-        (0.3 s), then the clients are disconnected; those that have not closed 0.3 s later are
+        """Stop serving, in at most 0.5 s: the reading clients get what is queued for them
+        (0.3 s), then the clients are disconnected; those that have not closed 0.2 s later are
         cut off (``cut_off``). Closing twice does nothing; raises nothing.
         """
     def __enter__(self) -> LiveServer:

@@ -677,7 +677,7 @@ impl<'py> LogTarget<'py> {
 ///
 /// No client can stall it: a client that stops reading (a backgrounded browser tab) has at most
 /// 16384 messages queued (about 5 MB; the oldest are dropped to make room) and the run keeps its
-/// pace; ``close()`` takes at most 0.6 s, cutting off the clients that do not read
+/// pace; ``close()`` takes at most 0.5 s, cutting off the clients that do not read
 /// (``cut_off``).
 #[pyclass(name = "LiveServer", module = "rpr3")]
 pub struct PyLiveServer {
@@ -754,8 +754,8 @@ impl PyLiveServer {
         self.cut_off
     }
 
-    /// Stop serving, in at most 0.6 s: the reading clients get what is queued for them (0.3 s),
-    /// then the clients are disconnected; those that have not closed 0.3 s later are cut off
+    /// Stop serving, in at most 0.5 s: the reading clients get what is queued for them (0.3 s),
+    /// then the clients are disconnected; those that have not closed 0.2 s later are cut off
     /// (``cut_off``). Closing twice does nothing.
     fn close(&mut self, py: Python<'_>) {
         if let Some(s) = self.inner.take() {

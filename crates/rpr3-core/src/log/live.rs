@@ -36,7 +36,7 @@ pub const DRAIN: Duration = Duration::from_millis(300);
 
 /// How long a stopping server waits for its clients to close before it cuts off the ones that
 /// have not (they stopped reading).
-pub const CLOSE_TIMEOUT: Duration = Duration::from_millis(300);
+pub const CLOSE_TIMEOUT: Duration = Duration::from_millis(200);
 
 /// Where and how fast a live view is served.
 ///
