@@ -713,7 +713,7 @@ class Trajectory:
         path: str | os.PathLike[str],
         robot: Robot | None = None,
         *,
-        length_scale: float = 0.01,
+        metres_per_unit: float = 0.01,
         compression: Literal["zstd", "lz4", "none"] = "zstd",
         chunk_size: int = 1048576,
         singularity_threshold: float = 0.05,
@@ -721,7 +721,7 @@ class Trajectory:
         scene_rate: float | None = 60.0,
     ) -> _LogStats:
         """Write the run to an MCAP log at ``path`` that opens in Foxglove (docs/logs.md): the
-        mechanism in 3D (``robot``, default the reference design; lengths × ``length_scale``
+        mechanism in 3D (``robot``, default the reference design; lengths × ``metres_per_unit``
         metres), every signal as JSON, events. ``compression``: "zstd" (default) | "lz4" |
         "none"; ``chunk_size``: bytes per chunk before compression; ``singularity_threshold``:
         the conditioning below which the run is reported near a singularity; ``scene``: draw the
@@ -879,7 +879,7 @@ class ClikResult:
         path: str | os.PathLike[str],
         robot: Robot | None = None,
         *,
-        length_scale: float = 0.01,
+        metres_per_unit: float = 0.01,
         compression: Literal["zstd", "lz4", "none"] = "zstd",
         chunk_size: int = 1048576,
         singularity_threshold: float = 0.05,
@@ -887,7 +887,7 @@ class ClikResult:
         scene_rate: float | None = 60.0,
     ) -> _LogStats:
         """Write the run to an MCAP log at ``path`` that opens in Foxglove (docs/logs.md): the
-        mechanism in 3D (``robot``, default the reference design; lengths × ``length_scale``
+        mechanism in 3D (``robot``, default the reference design; lengths × ``metres_per_unit``
         metres), every signal as JSON, events. ``compression``: "zstd" (default) | "lz4" |
         "none"; ``chunk_size``: bytes per chunk before compression; ``singularity_threshold``:
         the conditioning below which the run is reported near a singularity; ``scene``: draw the
@@ -1129,7 +1129,7 @@ class ScenarioResult:
         path: str | os.PathLike[str],
         robot: Robot | None = None,
         *,
-        length_scale: float = 0.01,
+        metres_per_unit: float = 0.01,
         compression: Literal["zstd", "lz4", "none"] = "zstd",
         chunk_size: int = 1048576,
         singularity_threshold: float = 0.05,
@@ -1137,7 +1137,7 @@ class ScenarioResult:
         scene_rate: float | None = 60.0,
     ) -> _LogStats:
         """Write the run to an MCAP log at ``path`` that opens in Foxglove (docs/logs.md): the
-        mechanism in 3D (``robot``, default the reference design; lengths × ``length_scale``
+        mechanism in 3D (``robot``, default the reference design; lengths × ``metres_per_unit``
         metres), every signal as JSON, events. ``compression``: "zstd" (default) | "lz4" |
         "none"; ``chunk_size``: bytes per chunk before compression; ``singularity_threshold``:
         the conditioning below which the run is reported near a singularity; ``scene``: draw the
@@ -1264,7 +1264,7 @@ class Logger:
         path: str | os.PathLike[str],
         robot: Robot | None = None,
         *,
-        length_scale: float = 0.01,
+        metres_per_unit: float = 0.01,
         compression: Literal["zstd", "lz4", "none"] = "zstd",
         chunk_size: int = 1048576,
         singularity_threshold: float = 0.05,
@@ -1272,7 +1272,7 @@ class Logger:
         scene_rate: float | None = 60.0,
     ) -> Logger:
         """Open ``path`` for writing. ``robot``: the mechanism drawn (default the reference design);
-        ``length_scale``: metres per model unit in the 3D scene (default 0.01: the report's
+        ``metres_per_unit``: metres per model unit in the 3D scene (default 0.01: the report's
         centimetres); ``compression``: "zstd" (default), "lz4" or "none"; ``chunk_size``: bytes
         per chunk before compression (a run killed half-way loses at most the chunk being
         filled); ``singularity_threshold``: the conditioning below which an event reports a near

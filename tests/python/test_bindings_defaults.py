@@ -168,7 +168,7 @@ def _log_probe(kind):
     # A run that comes near the singular orientation φ = −π/3 (the Logger's), with enough
     # samples for several chunks of 4 KiB.
     return {
-        "length_scale": (lambda kw, tmp: _mcap(tmp, kw, kind), 0.5),
+        "metres_per_unit": (lambda kw, tmp: _mcap(tmp, kw, kind), 0.5),
         "chunk_size": (lambda kw, tmp: _mcap(tmp, kw, kind), 4096),
         "singularity_threshold": (lambda kw, tmp: _mcap(tmp, kw, kind), 0.999),
         "scene": (lambda kw, tmp: _mcap(tmp, kw, kind), False),

@@ -792,7 +792,7 @@ target(
     SIM_KW,
 )
 TO_MCAP_KW = kw(
-    length_scale=real_or_junk,
+    metres_per_unit=real_or_junk,
     compression=choice("lz4", "zstd", "none"),
     chunk_size=ints_or_junk,
     singularity_threshold=real_or_junk,

@@ -87,7 +87,7 @@ def logs(tmp_path_factory) -> dict[str, tuple[pathlib.Path, object]]:
     out["limited"] = (d / "limited.mcap", res)
     res.to_mcap(d / "limited.mcap")
 
-    with rpr3.Logger(d / "python.mcap", robot, length_scale=0.02) as log:
+    with rpr3.Logger(d / "python.mcap", robot, metres_per_unit=0.02) as log:
         for k in range(50):
             x = robot.home_pose + np.array([0.1 * k, 0.0, 0.01 * k])
             force = [1.0, float("nan") if k == 10 else 2.0, 3.0]
@@ -383,7 +383,7 @@ def test_a_failed_simulation_logs_its_outcome(tmp_path):
 def test_python_logger_flags_non_finite_values(logs):
     path, _ = logs["python"]
     log = rpr3.read_log(path)
-    assert len(log) == 50 and log.metadata["rpr3"]["length_scale"] == "0.02"
+    assert len(log) == 50 and log.metadata["rpr3"]["metres_per_unit"] == "0.02"
     f = log["force"]
     assert np.isnan(f[10]).all() and np.array_equal(f[11], [1.0, 2.0, 3.0])
     assert np.allclose(log["pose_error"], rpr3.Robot.reference().home_pose - log["pose"])
@@ -439,8 +439,8 @@ def test_errors_are_typed(tmp_path, logs):
     _, tr = logs["trajectory"]
     with pytest.raises(ValueError, match="compression"):
         tr.to_mcap(tmp_path / "a.mcap", compression="gzip")
-    with pytest.raises(ValueError, match="length_scale"):
-        tr.to_mcap(tmp_path / "a.mcap", length_scale=-1.0)
+    with pytest.raises(ValueError, match="metres_per_unit"):
+        tr.to_mcap(tmp_path / "a.mcap", metres_per_unit=-1.0)
     other = rpr3.Robot(platform=[[0.0, -8.0], [7.0, 4.0], [-7.0, 4.0]])
     with pytest.raises(ValueError, match="robot"):
         tr.to_mcap(tmp_path / "a.mcap", other)

@@ -30,7 +30,7 @@ fn log_defaults() -> LogSettings {
 }
 
 fn settings(
-    length_scale: f64,
+    metres_per_unit: f64,
     chunk_size: u64,
     compression: &str,
     singularity_threshold: f64,
@@ -48,7 +48,7 @@ fn settings(
         }
     };
     Ok(LogSettings {
-        length_scale,
+        metres_per_unit,
         chunk_size,
         compression,
         singularity_threshold,
@@ -95,7 +95,7 @@ macro_rules! to_mcap_method {
         impl $class {
             /// Write the run to an MCAP log at ``path`` that opens in Foxglove (see the README's
             /// "Logs and Foxglove"): the mechanism in 3D (``robot``, default the reference design;
-            /// lengths × ``length_scale`` metres), every signal as JSON, events. ``compression``:
+            /// lengths × ``metres_per_unit`` metres), every signal as JSON, events. ``compression``:
             /// "zstd" (default) | "lz4" | "none"; ``chunk_size``: bytes per chunk before
             /// compression; ``singularity_threshold``: the conditioning below which the run is
             /// reported near a singularity; ``scene``: draw the mechanism; ``scene_rate``: how
@@ -103,14 +103,14 @@ macro_rules! to_mcap_method {
             /// at every step whatever the rate). ``compression="none", scene_rate=None``: the
             /// largest log, every step drawn. Returns ``{"steps", "messages", "bytes"}``. Raises ValueError when the run's leg lengths do not match ``robot``,
             /// OSError when the file cannot be written.
-            #[pyo3(signature = (path, robot=None, *, length_scale=log_defaults().length_scale, compression="zstd", chunk_size=log_defaults().chunk_size, singularity_threshold=log_defaults().singularity_threshold, scene=log_defaults().scene, scene_rate=log_defaults().scene_rate), text_signature = "($self, path, robot=None, *, length_scale=0.01, compression='zstd', chunk_size=1048576, singularity_threshold=0.05, scene=True, scene_rate=60.0)")]
+            #[pyo3(signature = (path, robot=None, *, metres_per_unit=log_defaults().metres_per_unit, compression="zstd", chunk_size=log_defaults().chunk_size, singularity_threshold=log_defaults().singularity_threshold, scene=log_defaults().scene, scene_rate=log_defaults().scene_rate), text_signature = "($self, path, robot=None, *, metres_per_unit=0.01, compression='zstd', chunk_size=1048576, singularity_threshold=0.05, scene=True, scene_rate=60.0)")]
             #[allow(clippy::too_many_arguments)]
             fn to_mcap(
                 &self,
                 py: Python<'_>,
                 path: PathBuf,
                 robot: Option<&PyRobot>,
-                length_scale: f64,
+                metres_per_unit: f64,
                 compression: &str,
                 chunk_size: u64,
                 singularity_threshold: f64,
@@ -118,7 +118,7 @@ macro_rules! to_mcap_method {
                 scene_rate: Option<f64>,
             ) -> PyResult<Py<PyDict>> {
                 let s = settings(
-                    length_scale,
+                    metres_per_unit,
                     chunk_size,
                     compression,
                     singularity_threshold,
@@ -139,7 +139,7 @@ to_mcap_method!(crate::control::PyScenarioResult, inner);
 /// notes, ``close()`` (or a ``with`` block) to write the summary. Also the ``log=`` of
 /// ``rpr3.simulate``, to stream a simulation into it.
 ///
-/// ``robot``: the mechanism drawn (default the reference design); ``length_scale``: metres per
+/// ``robot``: the mechanism drawn (default the reference design); ``metres_per_unit``: metres per
 /// model unit in the 3D scene (default 0.01: the report's centimetres); ``compression``: "zstd"
 /// (default), "lz4" or "none"; ``chunk_size``: bytes per chunk before compression (a run
 /// killed half-way loses at most the chunk being filled); ``singularity_threshold``: the
@@ -164,12 +164,12 @@ impl PyLogger {
 #[pymethods]
 impl PyLogger {
     #[new]
-    #[pyo3(signature = (path, robot=None, *, length_scale=log_defaults().length_scale, compression="zstd", chunk_size=log_defaults().chunk_size, singularity_threshold=log_defaults().singularity_threshold, scene=log_defaults().scene, scene_rate=log_defaults().scene_rate), text_signature = "(path, robot=None, *, length_scale=0.01, compression='zstd', chunk_size=1048576, singularity_threshold=0.05, scene=True, scene_rate=60.0)")]
+    #[pyo3(signature = (path, robot=None, *, metres_per_unit=log_defaults().metres_per_unit, compression="zstd", chunk_size=log_defaults().chunk_size, singularity_threshold=log_defaults().singularity_threshold, scene=log_defaults().scene, scene_rate=log_defaults().scene_rate), text_signature = "(path, robot=None, *, metres_per_unit=0.01, compression='zstd', chunk_size=1048576, singularity_threshold=0.05, scene=True, scene_rate=60.0)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         path: PathBuf,
         robot: Option<&PyRobot>,
-        length_scale: f64,
+        metres_per_unit: f64,
         compression: &str,
         chunk_size: u64,
         singularity_threshold: f64,
@@ -177,7 +177,7 @@ impl PyLogger {
         scene_rate: Option<f64>,
     ) -> PyResult<Self> {
         let s = settings(
-            length_scale,
+            metres_per_unit,
             chunk_size,
             compression,
             singularity_threshold,

@@ -224,7 +224,7 @@ impl<W: Write + Seek + Send + 'static> Logger<W> {
             },
             robot: robot.clone(),
             settings: *settings,
-            scene: scene::Scene::new(robot, settings.length_scale),
+            scene: scene::Scene::new(robot, settings.metres_per_unit),
             base_logged: false,
             scene_clock: SceneClock::default(),
             proto: Vec::with_capacity(4096),
@@ -270,8 +270,8 @@ impl<W: Write + Seek + Send + 'static> Logger<W> {
             "library".into(),
             format!("rpr3-core {}", env!("CARGO_PKG_VERSION")),
         );
-        m.insert("length_scale".into(), s.length_scale.to_string());
-        m.insert("units".into(), "signals in model units (the report's lengths, rad, s); the 3D scene in metres = model units x length_scale".into());
+        m.insert("metres_per_unit".into(), s.metres_per_unit.to_string());
+        m.insert("units".into(), "signals in model units (the report's lengths, rad, s); the 3D scene in metres = model units x metres_per_unit".into());
         m.insert(
             "frames".into(),
             "world -> base -> platform (world origin at the base anchors' centroid)".into(),

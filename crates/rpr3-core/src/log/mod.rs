@@ -44,7 +44,7 @@
 //! simulation time (nanoseconds from t = 0, so Foxglove shows the run starting at 1970-01-01
 //! 00:00:00); `/rpr/platform.t` holds it in seconds. The
 //! signals keep the model's units (the report's lengths, radians, seconds). Foxglove draws in
-//! metres: the 3D scene is the model × [`LogSettings::length_scale`] metres per unit (default
+//! metres: the 3D scene is the model × [`LogSettings::metres_per_unit`] metres per unit (default
 //! 0.01, the report's units read as centimetres: the reference design's base is 1 m wide), with
 //! the `world` frame's origin at the base anchors' centroid so that a camera aimed at the
 //! origin frames the mechanism.

@@ -159,8 +159,8 @@ pub(crate) fn leg_segments(cylinder: f64, q: f64) -> (f64, f64, f64) {
 }
 
 impl Scene {
-    pub(crate) fn new(robot: &Robot, length_scale: f64) -> Self {
-        let s = length_scale;
+    pub(crate) fn new(robot: &Robot, metres_per_unit: f64) -> Self {
+        let s = metres_per_unit;
         let ls = robot.length_scale();
         let w = (0.03 * ls).min(0.5 * robot.platform_radius());
         let (tube, piston) = (w, 0.6 * w);

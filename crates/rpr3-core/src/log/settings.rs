@@ -26,7 +26,7 @@ pub enum Compression {
 /// ```
 /// use rpr3_core::log::{Compression, LogSettings};
 /// let s = LogSettings::default();
-/// assert_eq!((s.length_scale, s.chunk_size, s.singularity_threshold, s.scene), (0.01, 1 << 20, 0.05, true));
+/// assert_eq!((s.metres_per_unit, s.chunk_size, s.singularity_threshold, s.scene), (0.01, 1 << 20, 0.05, true));
 /// assert_eq!((s.compression, s.scene_rate), (Compression::Zstd, Some(60.0)));
 /// let full = LogSettings::full();
 /// assert_eq!((full.compression, full.scene_rate), (Compression::None, None));
@@ -36,7 +36,7 @@ pub struct LogSettings {
     /// Metres per model length unit in the 3D scene (default 0.01: the report's units are
     /// centimetres; the reference design's base triangle is then 1 m wide). The signals keep
     /// the model's units.
-    pub length_scale: f64,
+    pub metres_per_unit: f64,
     /// Target size of a chunk before compression, bytes (default 1 MiB, about 400 steps of a
     /// full simulation log): a run killed half-way loses at most the chunk being filled.
     pub chunk_size: u64,
@@ -61,7 +61,7 @@ pub struct LogSettings {
 impl Default for LogSettings {
     fn default() -> Self {
         Self {
-            length_scale: 0.01,
+            metres_per_unit: 0.01,
             chunk_size: 1 << 20,
             compression: Compression::Zstd,
             singularity_threshold: 0.05,
@@ -87,10 +87,10 @@ impl LogSettings {
     pub(crate) fn check(&self) -> Result<(), LogError> {
         let s = self;
         let bad = |setting, reason: String| Err(LogError::InvalidSettings { setting, reason });
-        if !(s.length_scale.is_finite() && s.length_scale > 0.0) {
+        if !(s.metres_per_unit.is_finite() && s.metres_per_unit > 0.0) {
             return bad(
-                "length_scale",
-                format!("must be finite and > 0, got {}", s.length_scale),
+                "metres_per_unit",
+                format!("must be finite and > 0, got {}", s.metres_per_unit),
             );
         }
         if !(1024..=1 << 30).contains(&s.chunk_size) {

@@ -266,7 +266,7 @@ fn a_simulation_reads_back_bit_for_bit_in_every_form() {
         }
         let c = back.scalars("conditioning").unwrap();
         assert!(c.iter().all(|c| *c > 0.0 && *c <= 1.0));
-        assert_eq!(back.metadata["rpr3"]["length_scale"], "0.01");
+        assert_eq!(back.metadata["rpr3"]["metres_per_unit"], "0.01");
         assert_eq!(back.metadata["rpr3.run"]["steps"], tr.len().to_string());
     }
 }
@@ -527,10 +527,10 @@ fn errors_are_typed() {
     for (s, setting) in [
         (
             LogSettings {
-                length_scale: 0.0,
+                metres_per_unit: 0.0,
                 ..Default::default()
             },
-            "length_scale",
+            "metres_per_unit",
         ),
         (
             LogSettings {
@@ -972,7 +972,7 @@ fn legs_are_drawn_from_the_base_joint_and_never_pass_the_platform_joint() {
     }
     // In a log: each leg's cylinder and piston along the leg, from B_i to P_i.
     let bytes = small_chunked_log(&robot, true);
-    let s = LogSettings::default().length_scale;
+    let s = LogSettings::default().metres_per_unit;
     for m in mcap::MessageStream::new(&bytes).unwrap().take(400) {
         let m = m.unwrap();
         if m.channel.topic != "/scene/mechanism" {
