@@ -2,6 +2,7 @@
 //! and the report's scenarios shipped as run files giving the built-in scenarios' numbers.
 
 use proptest::prelude::*;
+use rpr3_core::domain::{MAX_MAGNITUDE, MIN_POSITIVE};
 use rpr3_core::files::run::{RunFile, RunLaw, RunReference};
 use rpr3_core::reference::Reference;
 use rpr3_core::scenario::{ScenarioOptions, ScenarioResult, run_scenario};
@@ -72,51 +73,191 @@ fn save_and_from_file() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The float after / before a positive `x` (`f64::next_up`/`next_down` need Rust 1.86).
+fn up(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() + 1)
+}
+fn down(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() - 1)
+}
+
+/// A number of the accepted domain (`domain.rs`: finite, |x| <= `MAX_MAGNITUDE` = 1e15), its
+/// edges and awkward values inside it: ±1e15 and the largest floats below, subnormals,
+/// ±0, 0.1 + 0.2, 1/3.
 fn awkward() -> impl Strategy<Value = f64> {
     prop_oneof![
-        -1e3..1e3f64,
-        (1e-300..1e-290f64),
-        (1e290..1e300f64),
-        Just(0.1 + 0.2),
-        Just(1.0 / 3.0),
-        Just(f64::MIN_POSITIVE),
-        Just(5e-324),
+        4 => -1e3..1e3f64,
+        2 => -MAX_MAGNITUDE..MAX_MAGNITUDE,
+        1 => 1e-300..1e-290f64,
+        3 => proptest::sample::select(vec![
+            MAX_MAGNITUDE,
+            -MAX_MAGNITUDE,
+            down(MAX_MAGNITUDE),
+            MIN_POSITIVE,
+            -MIN_POSITIVE,
+            0.0,
+            -0.0,
+            0.1 + 0.2,
+            1.0 / 3.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+        ]),
     ]
+}
+
+/// A positive parameter of the accepted domain: `MIN_POSITIVE` (1e-15) ..= `MAX_MAGNITUDE`
+/// (1e15), log-uniform, and both edges.
+fn positive() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        3 => (-15.0..15.0f64).prop_map(|e| 10f64.powf(e).clamp(MIN_POSITIVE, MAX_MAGNITUDE)),
+        1 => proptest::sample::select(vec![
+            MIN_POSITIVE,
+            MAX_MAGNITUDE,
+            up(MIN_POSITIVE),
+            down(MAX_MAGNITUDE),
+            0.1 + 0.2,
+        ]),
+    ]
+}
+
+/// A parameter that may be zero (a cylinder mass, a damping, a stroke's minimum).
+fn non_negative() -> impl Strategy<Value = f64> {
+    prop_oneof![3 => positive(), 1 => proptest::sample::select(vec![0.0, 5e-324, f64::MIN_POSITIVE])]
+}
+
+/// Every number of a description, by the name `Robot::new` gives it, with the check it gets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kind {
+    /// Finite and within ±1e15 (anchors, gravity).
+    Any,
+    /// In `1e-15 ..= 1e15` (lengths, the piston's and the platform's mass, the inertia).
+    Positive,
+    /// In `0 ..= 1e15` (the cylinder's mass, the dampings, the strokes).
+    NonNegative,
+}
+
+fn fields(d: &mut RobotDescription) -> Vec<(String, Kind, &mut f64)> {
+    let mut out: Vec<(String, Kind, &mut f64)> = Vec::new();
+    for (name, anchors) in [("base", &mut d.base), ("platform", &mut d.platform)] {
+        for (i, a) in anchors.iter_mut().enumerate() {
+            let [x, y] = &mut a.data.0[0];
+            out.push((format!("{name}[{i}].x"), Kind::Any, x));
+            out.push((format!("{name}[{i}].y"), Kind::Any, y));
+        }
+    }
+    for (i, l) in d.legs.iter_mut().enumerate() {
+        out.push((
+            format!("legs[{i}].cylinder_length"),
+            Kind::Positive,
+            &mut l.cylinder_length,
+        ));
+        out.push((
+            format!("legs[{i}].cylinder_mass"),
+            Kind::NonNegative,
+            &mut l.cylinder_mass,
+        ));
+        out.push((
+            format!("legs[{i}].piston_length"),
+            Kind::Positive,
+            &mut l.piston_length,
+        ));
+        out.push((
+            format!("legs[{i}].piston_mass"),
+            Kind::Positive,
+            &mut l.piston_mass,
+        ));
+    }
+    out.push((
+        "platform_inertia.mass".into(),
+        Kind::Positive,
+        &mut d.platform_inertia.mass,
+    ));
+    out.push((
+        "platform_inertia.inertia".into(),
+        Kind::Positive,
+        &mut d.platform_inertia.inertia,
+    ));
+    for (i, s) in d.strokes.iter_mut().enumerate() {
+        out.push((format!("strokes[{i}].min"), Kind::NonNegative, &mut s.min));
+        out.push((format!("strokes[{i}].max"), Kind::NonNegative, &mut s.max));
+    }
+    let [gx, gy] = &mut d.gravity.data.0[0];
+    out.push(("gravity[0]".into(), Kind::Any, gx));
+    out.push(("gravity[1]".into(), Kind::Any, gy));
+    let dm = &mut d.damping;
+    for (name, c) in [
+        ("actuated", &mut dm.actuated),
+        ("base_joint", &mut dm.base_joint),
+        ("platform_joint", &mut dm.platform_joint),
+    ] {
+        for (i, v) in c.iter_mut().enumerate() {
+            out.push((format!("damping.{name}[{i}]"), Kind::NonNegative, v));
+        }
+    }
+    out
+}
+
+/// The bits of every number of a description, in `fields` order.
+fn bits(d: &RobotDescription) -> Vec<u64> {
+    let mut d = d.clone();
+    fields(&mut d)
+        .into_iter()
+        .map(|(_, _, v)| v.to_bits())
+        .collect()
+}
+
+/// A description drawn from the accepted domain, every number on its own (per leg), the edges
+/// included; only the ones `Robot::new` accepts (distinct anchors, `min < max` strokes) are
+/// kept, so that every case round-trips something.
+fn description() -> impl Strategy<Value = RobotDescription> {
+    (
+        prop::collection::vec(awkward(), 14),
+        prop::collection::vec(positive(), 11),
+        prop::collection::vec(non_negative(), 18),
+    )
+        .prop_map(|(any, pos, nonneg)| {
+            let mut d = RobotDescription::reference();
+            let (mut a, mut p, mut n) = (any.into_iter(), pos.into_iter(), nonneg.into_iter());
+            let mut strokes = Vec::new();
+            for (name, kind, v) in fields(&mut d) {
+                *v = match kind {
+                    Kind::Any => a.next(),
+                    Kind::Positive => p.next(),
+                    Kind::NonNegative if name.starts_with("strokes") => {
+                        strokes.push(v);
+                        continue;
+                    }
+                    Kind::NonNegative => n.next(),
+                }
+                .expect("enough draws");
+            }
+            // Strokes: 0 <= min < max, both in the domain.
+            for pair in strokes.chunks_mut(2) {
+                let (x, y) = (n.next().unwrap(), n.next().unwrap());
+                *pair[0] = x.min(y);
+                *pair[1] = if x == y { MAX_MAGNITUDE } else { x.max(y) };
+            }
+            d
+        })
+        .prop_filter("Robot::new refuses it (coincident anchors)", |d| {
+            Robot::new(d.clone()).is_ok()
+        })
 }
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
-    /// Any valid description, awkward numbers included (subnormals, 1e300, 0.1 + 0.2), comes
-    /// back bit for bit.
+    /// Any description of the accepted domain, its edges and awkward numbers included
+    /// (±1e15, 1e-15, subnormals, ±0, 0.1 + 0.2), comes back bit for bit: every case is a
+    /// robot (`description` draws only accepted ones), every number compared by its bits.
     #[test]
-    fn round_trip_is_exact(
-        anchors in prop::array::uniform12(awkward()),
-        params in prop::array::uniform12(1e-6..1e6f64),
-        damp in prop::array::uniform9(0.0..1e3f64),
-        g in prop::array::uniform2(awkward()),
-    ) {
-        let mut d = RobotDescription::reference();
-        for i in 0..3 {
-            d.base[i] = Vec2::new(anchors[2 * i], anchors[2 * i + 1]);
-            d.platform[i] = Vec2::new(anchors[6 + 2 * i], anchors[7 + 2 * i]);
-            d.legs[i].cylinder_length = params[i];
-            d.legs[i].cylinder_mass = params[3 + i];
-            d.legs[i].piston_mass = params[6 + i];
-            d.strokes[i].min = params[9 + i];
-            d.strokes[i].max = params[9 + i] * 3.0;
-            d.damping.actuated[i] = damp[i];
-            d.damping.base_joint[i] = damp[3 + i];
-            d.damping.platform_joint[i] = damp[6 + i];
-        }
-        d.gravity = Vec2::new(g[0], g[1]);
-        let Ok(r) = Robot::new(d) else { return Ok(()) }; // coincident anchors: not a robot
+    fn round_trip_is_exact(d in description()) {
+        let r = Robot::new(d).expect("description() draws accepted descriptions");
         let text = r.to_toml();
         let back = Robot::from_toml(&text).unwrap();
         prop_assert_eq!(back.description(), r.description());
-        for (a, b) in back.base().iter().zip(r.base()) {
-            prop_assert_eq!(a.x.to_bits(), b.x.to_bits());
-            prop_assert_eq!(a.y.to_bits(), b.y.to_bits());
-        }
+        prop_assert_eq!(bits(back.description()), bits(r.description()));
+        prop_assert_eq!(back.to_toml(), text);
     }
 
     /// Garbage never panics: a typed error or a robot.
@@ -129,6 +270,58 @@ proptest! {
         let _ = Robot::from_toml(&t);
         let _ = RunFile::from_toml(&t, None, "x");
     }
+}
+
+/// Values outside the accepted domain are refused by `Robot::new`, each error naming its
+/// field: NaN, ±inf, just beyond ±1e15; a positive parameter
+/// at 0, just below 1e-15 or negative; a non-negative one just below 0.
+#[test]
+fn values_outside_the_domain_are_refused() {
+    let outside = |kind: Kind| -> Vec<f64> {
+        let mut v = vec![
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            up(MAX_MAGNITUDE),
+            1e300,
+        ];
+        v.push(-up(MAX_MAGNITUDE));
+        match kind {
+            Kind::Any => {}
+            Kind::Positive => v.extend([0.0, -0.0, down(MIN_POSITIVE), 5e-324, -1.0]),
+            Kind::NonNegative => v.extend([-5e-324, -MIN_POSITIVE, -1.0]),
+        }
+        v
+    };
+    let n = fields(&mut RobotDescription::reference()).len();
+    assert_eq!(n, 12 + 12 + 2 + 6 + 2 + 9);
+    let mut refused = 0;
+    for k in 0..n {
+        let kind = fields(&mut RobotDescription::reference())[k].1;
+        for bad in outside(kind) {
+            let mut d = RobotDescription::reference();
+            let name = {
+                let mut f = fields(&mut d);
+                *f[k].2 = bad;
+                f[k].0.clone()
+            };
+            let e = Robot::new(d.clone()).expect_err(&format!("{name} = {bad} accepted"));
+            // The message names the field (its last component: legs count from 1 in messages).
+            let stem = name
+                .rsplit(['.', '['])
+                .next()
+                .unwrap()
+                .trim_end_matches(']');
+            let stem = if stem.chars().all(|c| c.is_ascii_digit()) {
+                name.split('[').next().unwrap()
+            } else {
+                stem
+            };
+            assert!(e.to_string().contains(stem), "{name} = {bad}: {e}");
+            refused += 1;
+        }
+    }
+    assert!(refused > 200, "{refused}");
 }
 
 #[test]

@@ -182,8 +182,16 @@ pub enum ReferenceError {
 }
 
 impl Sinusoids {
-    /// `offset + Σ terms`, each term's coordinate 0, 1 or 2 and its numbers finite.
+    /// `offset + Σ terms`, each term's coordinate 0, 1 or 2 and its numbers finite; the
+    /// offset finite and within the accepted domain.
     pub fn new(offset: Pose, terms: Vec<Sine>) -> Result<Self, ReferenceError> {
+        // Found by tests/fuzz.rs: a NaN offset was accepted (NaN samples; issue 29).
+        if crate::domain::check_vec3("offset", &offset).is_err() {
+            return Err(ReferenceError::BadSample {
+                index: 0,
+                reason: "the offset is not finite or outside the accepted domain (|value| <= 1e15)",
+            });
+        }
         for (index, s) in terms.iter().enumerate() {
             if s.coordinate > 2 {
                 return Err(ReferenceError::Coordinate {
@@ -208,6 +216,15 @@ impl Quintic {
         }
         if !t0.is_finite() {
             return Err(ReferenceError::StartTime(t0));
+        }
+        // Found by tests/fuzz.rs: a NaN start or end was accepted (NaN samples; issue 29).
+        for (index, p) in [start, end].iter().enumerate() {
+            if crate::domain::check_vec3("pose", p).is_err() {
+                return Err(ReferenceError::BadSample {
+                    index,
+                    reason: "the pose (0: start, 1: end) is not finite or outside the accepted domain (|value| <= 1e15)",
+                });
+            }
         }
         Ok(Self {
             start,
@@ -284,19 +301,18 @@ impl Sampled {
 }
 
 impl Reference for Sampled {
-    /// The spline at `t`; a NaN `t` gives a NaN sample (no index is derived from it).
+    /// The spline at `t`; before the first sample and after the last, that sample at rest
+    /// (zero velocity and acceleration). A NaN `t` is treated as before the first sample: the
+    /// first pose at rest, finite (no index is derived from it; the controllers and the
+    /// bindings refuse a NaN time before they sample).
     fn sample(&self, t: f64) -> RefSample {
-        if t.is_nan() {
-            let nan = Vec3::repeat(f64::NAN);
-            return RefSample {
-                pose: nan,
-                velocity: nan,
-                acceleration: nan,
-            };
-        }
         let n = self.t.len();
-        if t <= self.t[0] || t >= self.t[n - 1] {
-            let k = if t <= self.t[0] { 0 } else { n - 1 };
+        if t.is_nan() || t <= self.t[0] || t >= self.t[n - 1] {
+            let k = if t.is_nan() || t <= self.t[0] {
+                0
+            } else {
+                n - 1
+            };
             return RefSample {
                 pose: self.x[k],
                 velocity: Vec3::zeros(),
@@ -400,6 +416,14 @@ pub enum HeldForcesError {
     /// The duration is not finite and non-negative.
     #[error("duration must be finite and >= 0, got {0}")]
     Duration(f64),
+    /// A sample is not finite or outside the accepted domain (|value| <= 1e15).
+    #[error("force sample {index} must be finite with |value| <= 1e15, got {value:?}")]
+    BadSample {
+        /// The sample's index (0-based).
+        index: usize,
+        /// The sample.
+        value: [f64; 3],
+    },
     /// Fewer samples than the run's steps (at least one).
     #[error("force has {samples} samples for {steps} steps of dt")]
     TooFew {
@@ -415,6 +439,17 @@ impl HeldForces {
     /// `max(1, `[`output_steps`]`(duration, dt))` of them.
     pub fn new(samples: Vec<Vec3>, dt: f64, duration: f64) -> Result<Self, HeldForcesError> {
         let steps = output_steps(duration, dt)?;
+        // Found by tests/fuzz.rs: a NaN sample was kept and returned by `at` (issue 29).
+        if let Some((index, f)) = samples
+            .iter()
+            .enumerate()
+            .find(|(_, f)| crate::domain::check_vec3("force", f).is_err())
+        {
+            return Err(HeldForcesError::BadSample {
+                index,
+                value: [f[0], f[1], f[2]],
+            });
+        }
         if samples.len() < steps.max(1) {
             return Err(HeldForcesError::TooFew {
                 samples: samples.len(),
@@ -552,8 +587,35 @@ mod tests {
     }
 
     #[test]
-    fn sampled_at_nan_time_is_nan_not_a_panic() {
-        // Regression: `partition_point(..) - 1` underflowed for a NaN time.
+    fn held_forces_refuse_a_non_finite_sample() {
+        // Regression (found by tests/fuzz.rs): a NaN sample was accepted and returned by `at`.
+        for bad in [f64::NAN, f64::INFINITY, 1e16] {
+            let samples = vec![Vec3::zeros(), Vec3::new(0.0, bad, 0.0)];
+            assert!(matches!(
+                HeldForces::new(samples, 0.1, 0.2),
+                Err(HeldForcesError::BadSample { index: 1, .. })
+            ));
+        }
+        assert!(HeldForces::new(vec![Vec3::new(1e15, 0.0, 0.0); 2], 0.1, 0.2).is_ok());
+    }
+
+    #[test]
+    fn sinusoids_and_quintics_refuse_non_finite_poses() {
+        // Regression (found by tests/fuzz.rs): a NaN offset, start or end was accepted.
+        let nan = Pose::new(0.0, 0.0, f64::NAN);
+        assert!(Sinusoids::new(nan, vec![]).is_err());
+        assert!(Sinusoids::new(Pose::new(1e16, 0.0, 0.0), vec![]).is_err());
+        assert!(Sinusoids::new(Pose::zeros(), vec![]).is_ok());
+        let (a, b) = (Pose::zeros(), Pose::new(1.0, 0.0, 0.0));
+        assert!(Quintic::new(a, nan, 1.0, 0.0).is_err());
+        assert!(Quintic::new(nan, b, 1.0, 0.0).is_err());
+        assert!(Quintic::new(a, b, 1.0, 0.0).is_ok());
+    }
+
+    #[test]
+    fn sampled_at_nan_time_is_the_first_sample_at_rest_not_a_panic() {
+        // Regression: `partition_point(..) - 1` underflowed for a NaN time; then it returned
+        // NaN (issue 29): now the documented finite value, the first sample at rest.
         let r = Sampled::new(
             vec![0.0, 1.0, 2.0],
             vec![
@@ -564,13 +626,9 @@ mod tests {
         )
         .unwrap();
         let s = r.sample(f64::NAN);
-        assert!(
-            s.pose
-                .iter()
-                .chain(&s.velocity)
-                .chain(&s.acceleration)
-                .all(|v| v.is_nan())
-        );
+        assert_eq!(s, r.sample(-1.0));
+        assert_eq!(s.pose, Pose::zeros());
+        assert_eq!((s.velocity, s.acceleration), (Vec3::zeros(), Vec3::zeros()));
         for t in [
             f64::NEG_INFINITY,
             -1e308,
