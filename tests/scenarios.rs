@@ -504,17 +504,19 @@ fn readme_findings_are_the_measured_numbers() {
         1.84,
         0.01,
     );
+    // Round-off level: pinned to an absolute floor (|value − printed| ≤ 5e-11, i.e. below
+    // about 1e-10), not to ±5e-13, which a compiler or libm change can move.
     printed(
         "control-test1 joint final error",
         j1.summary.final_error,
         5.2e-11,
-        1e-12,
+        1e-10,
     );
     printed(
         "control-test1 operational final error",
         o1.summary.final_error,
         3.8e-11,
-        1e-12,
+        1e-10,
     );
     // Control test 2.
     let j2 = run("control-joint-test2", ScenarioOptions::default());
@@ -564,6 +566,196 @@ fn readme_findings_are_the_measured_numbers() {
     );
     printed("limited: peak error", lim.summary.peak_error, 3.29, 0.01);
     printed("limited: final error", lim.summary.final_error, 3e-4, 1e-4);
+}
+
+/// The findings again, each by a route independent of the number pinned above (which
+/// `readme_findings_are_the_measured_numbers` checks to the digits the page prints):
+///
+/// | finding | pin (printed digits) | independent check here |
+/// |---|---|---|
+/// | control test 1, operational settling 1.84 s | ±0.005 | the closed form of x̃̈ + Kv x̃̇ + Kp x̃ = 0 crosses 1 % at 1.840 s: within 0.01 s (the 1 kHz hold) |
+/// | control test 1, joint settling 1.96 s | ±0.005 | the closed form of q̃̈ + Kv q̃̇ + Kp q̃ = 0 mapped through the direct kinematics: within 0.01 s |
+/// | control test 1, final errors 5.2e-11, 3.8e-11 | round-off floor: below 1e-10 | the closed form's e(10 s)/e0 = 4e-12 |
+/// | CLIK test 3, stop at 4.05 s | ±0.05 (`clik_test3_singularity`) | the reference alone crosses det J_A = 0 (bisection on det J_A(x_d(t))): the stop is within 0.05 s before it |
+/// | control test 2, forces | peak 559 ±0.5 (the start transient's) | after the start transient the applied force is the inverse dynamics along the reference (within 1 % of its peak) |
+/// | joint-space PD, mirrored mode | — | φ crosses −π/3 (det J_A changes sign), the legs reach q_d, the final pose is the other assembly mode |
+///
+/// CLIK test 1's settling times have no closed form here: the laws are integrated in joint
+/// space with Euler, so ė = −K e holds only to first order (4.93 s against ln 100 = 4.61 s).
+#[test]
+fn findings_checked_by_an_independent_route() {
+    use rpr3_core::control::{Gains, PdGravity};
+    use rpr3_core::reference::{Reference, report};
+    use rpr3_core::scenario::{Controller, simulate_controller};
+    use rpr3_core::{ForceSampling, NewtonSettings, Pose, SimulationSettings};
+    let robot = Robot::reference();
+    let l = robot.platform_radius();
+    let norm = |e: &Vec3| (e[0] * e[0] + e[1] * e[1] + (l * e[2]).powi(2)).sqrt();
+    // Control test 1: each error component e(t) = e0·f(t), f from the closed form.
+    let (l1, l2) = (-5.0 + 5f64.sqrt(), -5.0 - 5f64.sqrt());
+    let f = |t: f64| (l2 * (l1 * t).exp() - l1 * (l2 * t).exp()) / (l2 - l1);
+    // Operational space: ‖x̃(t)‖ = ‖x̃0‖ f(t); f decreases from 1: bisection for f = 0.01.
+    let (mut lo, mut hi) = (0.0, 10.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.01 { lo = mid } else { hi = mid }
+    }
+    let o1 = run("control-operational-test1", ScenarioOptions::default());
+    let settle = o1.summary.settling_time.unwrap();
+    eprintln!("operational settling {settle} s, closed form {hi:.4} s");
+    assert!((settle - hi).abs() <= 0.01, "{settle} vs {hi}");
+    printed(
+        "control-test1 operational closed-form settling [s]",
+        hi,
+        1.840,
+        0.001,
+    );
+    assert!(f(10.0) < 1e-11 && o1.summary.final_error < 1e-10);
+    // Joint space: q(t) = q_d − q̃0 f(t), the pose by the direct kinematics, its error's 1 %.
+    let j1 = run("control-joint-test1", ScenarioOptions::default());
+    let xd = j1.reference[0];
+    let qd = robot.leg_lengths(&xd);
+    let q0 = robot.leg_lengths(&j1.pose[0]);
+    let newton = NewtonSettings::default();
+    let mut guess = j1.pose[0];
+    let mut errs = vec![];
+    for &t in &j1.t {
+        let q = qd + (q0 - qd) * f(t);
+        let x = robot.forward_kinematics(&q, &guess, &newton).unwrap().pose;
+        guess = x;
+        errs.push(norm(&(xd - x)));
+    }
+    let e0 = errs[0];
+    let k = errs.iter().rposition(|&e| e > 0.01 * e0).unwrap();
+    let closed = j1.t[k + 1];
+    let settle = j1.summary.settling_time.unwrap();
+    eprintln!("joint settling {settle} s, closed form through the direct kinematics {closed} s");
+    assert!((settle - closed).abs() <= 0.01, "{settle} vs {closed}");
+    printed(
+        "control-test1 joint closed-form settling [s]",
+        closed,
+        1.958,
+        0.001,
+    );
+    assert!(j1.summary.final_error < 1e-10);
+    // CLIK test 3: the time the reference alone crosses det J_A = 0.
+    let h = robot.home_pose();
+    for (x, y) in [(h[0], h[1]), (h[0] + 20.0, h[1] + 20.0)] {
+        let reference = report::clik_test3(x, y);
+        let det = |t: f64| robot.singularity_det(&reference.sample(t).pose).unwrap();
+        let d0 = det(0.0);
+        let mut t = 0.0;
+        while det(t) * d0 > 0.0 {
+            t += 1e-3;
+            assert!(t < 12.0, "the reference never crosses det J_A = 0");
+        }
+        let (mut lo, mut hi) = (t - 1e-3, t);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if det(mid) * d0 > 0.0 {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        let inv = run(
+            "clik-test3",
+            ScenarioOptions {
+                law: Some(ClikLaw::Inverse),
+                at: Some((x, y)),
+                ..Default::default()
+            },
+        );
+        let stop = *inv.t.last().unwrap();
+        eprintln!("clik-test3 at ({x:.1}, {y:.1}): stop {stop} s, det J_A(x_d) = 0 at {hi:.4} s");
+        assert!(inv.outcome.starts_with("singular"));
+        assert!(stop <= hi + 1e-3 && hi - stop < 0.05, "{stop} vs {hi}");
+        printed(
+            "clik-test3 reference crosses det J_A = 0 [s]",
+            hi,
+            4.051,
+            0.001,
+        );
+    }
+    // Control test 2: once the start transient is over, the force is the inverse dynamics
+    // along the reference (the model is exact and the tracking error 3e-4).
+    let o2 = run("control-operational-test2", ScenarioOptions::default());
+    let reference = report::control_test2(&robot.home_pose());
+    let mut peak_id: f64 = 0.0;
+    let mut worst: f64 = 0.0;
+    for (k, &t) in o2.t.iter().enumerate() {
+        let s = reference.sample(t);
+        assert!(
+            (s.pose - o2.reference[k]).norm() < 1e-9,
+            "the scenario's reference at {t}"
+        );
+        let id = robot
+            .inverse_dynamics(&s.pose, &s.velocity, &s.acceleration, &Vec3::zeros())
+            .unwrap();
+        peak_id = peak_id.max(id.amax());
+        if t > 5.0 {
+            worst = worst.max((o2.force[k] - id).amax());
+        }
+    }
+    eprintln!(
+        "control-test2: peak inverse dynamics along the reference {peak_id:.2}, applied − ID after 5 s ≤ {worst:.3}; peak applied {:.1}",
+        o2.summary.peak_force
+    );
+    assert!(worst < 0.01 * peak_id, "{worst} vs {peak_id}");
+    // The 559 is the start transient's, above what the reference alone needs.
+    assert!(o2.summary.peak_force > peak_id);
+    printed(
+        "control-test2 peak inverse dynamics along the reference",
+        peak_id,
+        58.0,
+        1.0,
+    );
+    // The joint-space PD (Kp = 200, Kv = 50, test 1): φ crosses −π/3 into the mirrored mode.
+    let xd = report::test1().0;
+    let pd = PdGravity {
+        model: robot.clone(),
+        reference: report::test1(),
+        gains: Gains {
+            kp: Mat3::identity() * 200.0,
+            kv: Mat3::identity() * 50.0,
+        },
+        feedforward: false,
+    };
+    let settings = SimulationSettings {
+        dt: 1e-3,
+        duration: 10.0,
+        force_sampling: ForceSampling::ZeroOrderHold,
+        ..Default::default()
+    };
+    let (sim, _) = simulate_controller(
+        &robot,
+        &h,
+        &Vec3::zeros(),
+        Controller::PdGravity(pd),
+        &settings,
+    );
+    let tr = sim.unwrap();
+    let third = -std::f64::consts::FRAC_PI_3;
+    let first = tr
+        .pose
+        .iter()
+        .position(|x| x[2] < third)
+        .expect("φ never goes below −π/3");
+    assert!(tr.pose[0][2] > third && tr.pose.last().unwrap()[2] < third);
+    printed(
+        "joint-space PD: φ crosses −π/3 at [s]",
+        tr.t[first],
+        0.94,
+        0.01,
+    );
+    let end: Pose = *tr.pose.last().unwrap();
+    assert!((robot.leg_lengths(&end) - robot.leg_lengths(&xd)).amax() < 1e-5);
+    assert!((end - xd).norm() > 0.1, "the PD reached x_d itself");
+    let dets: Vec<f64> = [h, end]
+        .iter()
+        .map(|x| robot.singularity_det(x).unwrap())
+        .collect();
+    assert!(dets[0] > 0.0 && dets[1] < 0.0, "{dets:?}");
 }
 
 /// Outcomes with meaning: every report scenario's verdict, and runs that end without reaching
