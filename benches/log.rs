@@ -72,22 +72,18 @@ impl Seek for Null {
 fn variants() -> [(&'static str, LogSettings); 4] {
     let d = LogSettings::default();
     [
-        ("lz4", d),
+        // zstd chunks, the scene at 60 Hz of run time, every signal at every step.
+        ("default", d),
         (
-            "zstd",
+            "lz4",
             LogSettings {
-                compression: Compression::Zstd,
+                compression: Compression::Lz4,
                 ..d
             },
         ),
-        (
-            "uncompressed",
-            LogSettings {
-                compression: Compression::None,
-                ..d
-            },
-        ),
-        ("lz4_signals_only", LogSettings { scene: false, ..d }),
+        // Every step of the scene, uncompressed (the logs before the compact defaults).
+        ("full", LogSettings::full()),
+        ("signals_only", LogSettings { scene: false, ..d }),
     ]
 }
 
@@ -106,7 +102,8 @@ fn logging(c: &mut Criterion) {
             stats.bytes as f64 / stats.steps as f64
         );
     }
-    // One step of a full trajectory (the scene and 4 signal topics), lz4, into a null sink
+    // One step of a full trajectory (the scene and 4 signal topics), default settings, into a
+    // null sink
     // (the encoding on the caller's thread; the writer thread keeps up).
     let mut log = Logger::new(Null::default(), &r, &LogSettings::default()).unwrap();
     let mut k = 0usize;
@@ -135,7 +132,7 @@ fn logging(c: &mut Criterion) {
     g.bench_function("simulate_only", |b| {
         b.iter(|| simulate(&r, &r.home_pose(), &Vec3::zeros(), law, &settings(20.0)).unwrap())
     });
-    g.bench_function("simulate_streamed_lz4", |b| {
+    g.bench_function("simulate_streamed", |b| {
         b.iter(|| {
             let mut log = Logger::create(&path, &r, &LogSettings::default()).unwrap();
             simulate_observed(
@@ -152,7 +149,7 @@ fn logging(c: &mut Criterion) {
     });
     // Reading back every signal.
     write_log(&path, &r, &tr, &LogSettings::default()).unwrap();
-    g.bench_function("read_back_lz4", |b| {
+    g.bench_function("read_back", |b| {
         b.iter(|| read_log(black_box(&path)).unwrap())
     });
     g.finish();
