@@ -115,6 +115,25 @@ def clik_figure(
     return _finish(fig, path)
 
 
+def path_panel(ax: Any, robot: Robot, pose: np.ndarray, ref: np.ndarray | None, title: str) -> None:
+    """The path panel of the run figures: the mechanism at the first and last poses (when
+    there are any), the reference's path (when given) and the platform's, in ``ax``."""
+    from .plot import draw_mechanism
+
+    if len(pose):
+        draw_mechanism(ax, robot, pose[0], color="0.55", label="start", alpha=0.8)
+        draw_mechanism(ax, robot, pose[-1], color="tab:blue", label="end", base=False)
+    if ref is not None:
+        ax.plot(ref[:, 0], ref[:, 1], color="tab:red", ls="--", lw=1.2, label="reference x_d")
+    ax.plot(pose[:, 0], pose[:, 1], color="tab:blue", lw=1.2, label="platform x")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [length]")
+    ax.set_ylabel("y [length]")
+    ax.set_title(f"{title}: path")
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(alpha=0.3)
+
+
 def control_figure(
     result: Any,
     robot: Robot | None = None,
@@ -130,7 +149,6 @@ def control_figure(
     OSError when ``path`` cannot be written.
     """
     plt = _plt()
-    from .plot import draw_mechanism
 
     robot = Robot.reference() if robot is None else robot
     from .plot import _check_robot
@@ -141,18 +159,7 @@ def control_figure(
     ref = _get(result, "reference")
     fig = plt.figure(figsize=(12.0, 8.0))
     gs = fig.add_gridspec(3, 2, width_ratios=[1.0, 1.25])
-    ax_path = fig.add_subplot(gs[:, 0])
-    draw_mechanism(ax_path, robot, pose[0], color="0.55", label="start", alpha=0.8)
-    draw_mechanism(ax_path, robot, pose[-1], color="tab:blue", label="end", base=False)
-    if ref is not None:
-        ax_path.plot(ref[:, 0], ref[:, 1], color="tab:red", ls="--", lw=1.2, label="reference x_d")
-    ax_path.plot(pose[:, 0], pose[:, 1], color="tab:blue", lw=1.2, label="platform x")
-    ax_path.set_aspect("equal")
-    ax_path.set_xlabel("x [length]")
-    ax_path.set_ylabel("y [length]")
-    ax_path.set_title(f"{title}: path")
-    ax_path.legend(fontsize=8, loc="upper right")
-    ax_path.grid(alpha=0.3)
+    path_panel(fig.add_subplot(gs[:, 0]), robot, pose, ref, title)
     je = _get(result, "joint_error")
     pe = _get(result, "pose_error")
     f = _get(result, "force")

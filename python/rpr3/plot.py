@@ -501,7 +501,13 @@ def mode_change(
 
 
 # The report's time-domain figures (CLIK 2.3–2.8, control 4.1–4.16) live in _report_plots.
-from ._report_plots import clik_figure, control_figure, mechanism_at, scenario_figure  # noqa: E402
+from ._report_plots import (  # noqa: E402
+    clik_figure,
+    control_figure,
+    mechanism_at,
+    path_panel,
+    scenario_figure,
+)
 
 __all__ += ["clik_figure", "control_figure", "mechanism_at", "scenario_figure"]
 
@@ -548,17 +554,7 @@ def _simulation_figure(result: Any, robot: Robot, title: str, path: str | None) 
     t, pose = result.t, result.pose
     fig = plt.figure(figsize=(12.0, 8.0))
     gs = fig.add_gridspec(3, 2, width_ratios=[1.0, 1.25])
-    ax_path = fig.add_subplot(gs[:, 0])
-    if len(t):
-        draw_mechanism(ax_path, robot, pose[0], color="0.55", label="start", alpha=0.8)
-        draw_mechanism(ax_path, robot, pose[-1], color="tab:blue", label="end", base=False)
-    ax_path.plot(pose[:, 0], pose[:, 1], color="tab:blue", lw=1.2, label="platform x")
-    ax_path.set_aspect("equal")
-    ax_path.set_xlabel("x [length]")
-    ax_path.set_ylabel("y [length]")
-    ax_path.set_title(f"{title}: path")
-    ax_path.legend(fontsize=8, loc="upper right")
-    ax_path.grid(alpha=0.3)
+    path_panel(fig.add_subplot(gs[:, 0]), robot, pose, None, title)
     ax_q = fig.add_subplot(gs[0, 1])
     q = result.leg_lengths
     for i in range(3):
