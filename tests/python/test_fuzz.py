@@ -202,6 +202,15 @@ def _fixtures(tmp: pathlib.Path) -> dict[str, Any]:
         "observability": cached(
             "obs", lambda: ident.pendulum_observability([0.35, 4.905, 0.4, 1.2])
         ),
+        "robot_file": lambda: file_with("robot.toml", robot.to_toml().encode()),
+        "robot_text": lambda: robot.to_toml(),
+        "cut_robot_text": lambda: robot.to_toml()[: int(rng.integers(0, 400))],
+        "run_file": cached(
+            "runf",
+            lambda: rpr3.load_run(
+                str(PACKAGE.parents[1] / "examples" / "runs" / "clik-test1.toml")
+            ),
+        ),
         "mode_changes": cached(
             "mc",
             lambda: robot.mode_changes(robot.inverse_kinematics(home + [5, -3, 0.3]), nodes=5),
@@ -331,6 +340,66 @@ def _allowed(e: BaseException, target: str) -> bool:
     return isinstance(e, KeyError) and target.endswith("__getitem__")
 
 
+PACKAGE = pathlib.Path(__file__).resolve().parents[2] / "python" / "rpr3"
+
+
+def _undocumented_python_error(e: BaseException) -> str | None:
+    """An exception that pure-Python code of ``rpr3`` (python/rpr3/*.py) raised by accident:
+    its innermost frame in the package is not a ``raise`` statement (a ``TypeError`` from
+    ``None + 1`` in ``rpr3.plot``, say), and it did not come out of the compiled module or a
+    user's callback. ``None`` for a documented error (an explicit ``raise``, or one from the
+    compiled module or from numpy/matplotlib called with the user's bad value)."""
+    import linecache
+
+    import rpr3
+
+    if isinstance(e, (UserCallbackError, ValueError, OSError, OverflowError, rpr3.Error)):
+        # What the compiled module raises (its calls add no frame: the innermost frame is the
+        # Python line that called it) and the documented kinds.
+        return None
+    tb = e.__traceback__
+    last = None
+    while tb is not None:
+        if pathlib.Path(tb.tb_frame.f_code.co_filename).resolve().parent == PACKAGE:
+            last = tb
+        tb = tb.tb_next
+    if last is None:
+        return None
+    # Raised in the package itself (not in a library it called)?
+    inner = last
+    while inner.tb_next is not None:
+        inner = inner.tb_next
+    if inner is not last:
+        return None
+    code = last.tb_frame.f_code
+    line = linecache.getline(code.co_filename, last.tb_lineno).strip()
+    if line.startswith("raise") or " raise " in f" {line} ":
+        return None
+    return f"{pathlib.Path(code.co_filename).name}:{last.tb_lineno}: {line}"
+
+
+def _names_an_argument(e: BaseException, fn: Any, args: tuple, kwargs: dict) -> bool:
+    """A ``ValueError``'s message names one of the call's arguments (its parameter names from
+    the signature, the keywords passed); True when the signature cannot be read."""
+    import inspect
+
+    if not isinstance(e, ValueError) or fn is _robot_then:
+        return True  # (_robot_then: the robot's keywords and the method's arguments)
+    # KNOWN GAP (reported to the bindings' owner, issue 29): an array of strings reaches
+    # numpy's float conversion in crates/rpr3-py before the argument is named.
+    if str(e).startswith("could not convert string to float"):
+        return True
+    try:
+        params = list(inspect.signature(fn).parameters)
+    except (TypeError, ValueError):
+        return True
+    passed = [p for p in params[: len(args)] if p not in ("self", "cls")] + list(kwargs)
+    if not passed:
+        return True
+    text = str(e)
+    return any(name in text for name in passed)
+
+
 def _worker(conn) -> None:  # pragma: no cover - runs in the child
     os.environ.setdefault("MPLBACKEND", "Agg")
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="rpr3-fuzz-"))
@@ -352,7 +421,13 @@ def _worker(conn) -> None:  # pragma: no cover - runs in the child
             out = fn(*args, **kwargs)
         except BaseException as e:
             verdict = "error" if _allowed(e, call.target) else "bad-error"
-            conn.send((verdict, f"{type(e).__module__}.{type(e).__qualname__}: {e}"))
+            detail = f"{type(e).__module__}.{type(e).__qualname__}: {e}"
+            accident = _undocumented_python_error(e)
+            if accident is not None:
+                verdict, detail = "accident", f"{detail}\n  raised by accident at {accident}"
+            elif verdict == "error" and not _names_an_argument(e, fn, args, kwargs):
+                verdict, detail = "unnamed-argument", f"{detail}\n  names no argument of the call"
+            conn.send((verdict, detail))
             continue
         finally:
             try:
@@ -932,6 +1007,42 @@ target("@logger.outcome", args(st.one_of(st.text(max_size=20), JUNK), bools, min
 target("@logger.flush", st.just(()))
 target("@logger.close", st.just(()))
 target("rpr3:read_log", st.tuples(path_like()))
+# Robot files, MuJoCo export, the examples.
+TEXT = st.one_of(
+    st.sampled_from([Fx("robot_text"), Fx("cut_robot_text"), "", "rpr3_robot = 1\n", "[[leg]]"]),
+    st.text(max_size=40),
+    JUNK,
+)
+target("rpr3:Robot.from_file", st.tuples(st.one_of(st.just(Fx("robot_file")), path_like())))
+target("rpr3:Robot.from_toml", st.tuples(TEXT))
+target("@robot.to_toml", st.just(()))
+target("@robot.save", st.tuples(out_path()))
+target(
+    "@robot.to_mjcf",
+    st.just(()),
+    kw(
+        timestep=real_or_junk,
+        impedance=real_or_junk,
+        time_constant=real_or_junk,
+        iterations=ints_or_junk,
+        tolerance=real_or_junk,
+    ),
+)
+target("@robot.mujoco_state", st.tuples(P(), V()))
+target(
+    "@robot.reference_stroke_exit",
+    args(reference_like(), duration_like(), st.one_of(st.none(), P()), min_args=2),
+)
+target("@log_data.__len__", st.just(()))
+target("@run_file.check", st.just(()))
+target("@run_file.check_outputs", st.tuples(st.one_of(st.just(Fx("directory")), path_like())))
+target("@run_file.run", st.just(()))
+target("rpr3.examples:names", st.just(()))
+target("rpr3.examples:root", st.just(()))
+target(
+    "rpr3.examples:path",
+    st.tuples(st.one_of(st.sampled_from(["robots/reference.toml", "nope", "../x", ""]), JUNK)),
+)
 # Robot and run files, and the repair of logs, on the same good, missing and corrupt files (the
 # repair writes beside, never over, the fixtures).
 target("rpr3:load_run", st.tuples(path_like()))
@@ -1169,6 +1280,50 @@ target(  # paths that write nothing (a GIF takes seconds): the checks before the
 # Known failures in code this suite does not own (reported to its owner), else empty.
 XFAIL: dict[str, str] = {}
 
+# Known, reported gaps of the two checks issue 29 added, per target (the rest of each target's
+# checks still run: a hang, a crash, a non-finite value or another error still fails):
+# a ValueError whose message names no argument of the call ("unnamed-argument"), and an
+# exception raised by accident in pure-Python code, not by a ``raise`` ("accident").
+KNOWN_UNNAMED: set[str] = {
+    # Messages that name the value by another word than the parameter ("velocity", "pose",
+    # "result", "force_limit"), or name nothing (pyo3's "expected tuple of length 2",
+    # matplotlib's "Format 'mcap' is not supported").
+    "@jct.__call__",
+    "@limited.__call__",
+    "@oct.__call__",
+    "@pd.__call__",
+    "@linearizing.torque",
+    "@robot.singularity_locus",
+    "rpr3.plot:clik_figure",
+    "rpr3.plot:draw_mechanism",
+    "rpr3.plot:figure_2_1",
+    "rpr3:JointComputedTorque",
+    "rpr3:LimitedOperational",
+    "rpr3:OperationalComputedTorque",
+    "rpr3:PdGravity",
+    "rpr3:Reference.report",
+    "rpr3:clik",
+    "rpr3:load_run",
+    "rpr3:run_file",
+    # A file's content error names the file, its line and key (docs/files.md), not the
+    # parameter that holds the path or the text.
+    "rpr3:Robot.from_file",
+    "rpr3:Robot.from_toml",
+}
+KNOWN_ACCIDENT: set[str] = {
+    # A None passed on unchecked to the compiled module (its TypeError names no argument).
+    "rpr3.ident:track_pendulum",
+    "rpr3.plot:conditioning_map",
+    "rpr3.plot:singularity_loci",
+    "rpr3.plot:workspace",
+    # len(None) in rpr3/_report_plots.py (mechanism_at(result, None)): a bug there.
+    "rpr3.plot:mechanism_at",
+    # math.cos on an unchecked pose in rpr3/plot.py (draw_mechanism with a string array).
+    "rpr3.plot:draw_mechanism",
+    # A None path passed on unchecked from rpr3/_runfile.py to the compiled module.
+    "rpr3:run_file",
+}
+
 
 @pytest.mark.parametrize("name", sorted(T))
 def test_every_call_ends_with_a_value_or_a_typed_error(runner, name):
@@ -1182,7 +1337,10 @@ def test_every_call_ends_with_a_value_or_a_typed_error(runner, name):
     def run(arguments, keywords):
         call = Call(name, tuple(arguments), dict(keywords))
         verdict, detail = runner.call(call)
-        if verdict == "error":
+        if verdict == "error" or (
+            (verdict == "unnamed-argument" and name in KNOWN_UNNAMED)
+            or (verdict == "accident" and name in KNOWN_ACCIDENT)
+        ):
             STATS["errors"] += 1
         elif verdict == "value":
             STATS["values"] += 1
@@ -1192,39 +1350,181 @@ def test_every_call_ends_with_a_value_or_a_typed_error(runner, name):
     run()
 
 
-def test_the_suite_covers_every_public_name():
-    """Each public callable of rpr3, rpr3.ident and rpr3.plot is a fuzz target (or listed
-    here as data, an exception class or a result type reached through other targets)."""
-    import rpr3
-    import rpr3.ident
-    import rpr3.plot
+MODULES = ("rpr3", "rpr3.ident", "rpr3.plot", "rpr3.design", "rpr3.examples")
 
-    covered = {n.split(":")[1].split(".")[0].split("[")[0] for n in T if ":" in n}
-    reached = {  # result types, exercised through the fixtures' methods (@…) above
-        "Trajectory",
-        "ClikResult",
-        "ScenarioResult",
-        "LogData",
-        "PendulumObservability",
-        "PendulumTrajectory",
-        "PendulumReconstruction",
-        "Regressor",
-        "BaseParameters",
-        "Excitation",
-        "Identification",
-        "RunFile",  # what load_run returns
-        # The live view binds a port and serves it: tests/python/test_live.py drives it with a
-        # real WebSocket client; it is not fuzzed.
-        "LiveServer",
-        "serve_live",
-        "__version__",
-    }
-    for mod in (rpr3, rpr3.ident, rpr3.plot):
+
+def public_items() -> dict[str, Any]:
+    """Every public function, class, method and property of the fuzzed modules, by name:
+    ``module:function``, ``module:Class`` (its constructor), ``module:Class.member``. From each
+    module's ``__all__``; members from the class's own ``__dict__`` (not ``_`` names, but
+    ``__call__``, ``__getitem__``, ``__contains__``, ``__len__``); exception classes and plain
+    data (constants) are not callables and are left out."""
+    import importlib
+
+    dunders = {"__call__", "__getitem__", "__contains__", "__len__"}
+    out: dict[str, Any] = {}
+    for mod_name in MODULES:
+        mod = importlib.import_module(mod_name)
         for name in mod.__all__:
             obj = getattr(mod, name)
             if isinstance(obj, type) and issubclass(obj, BaseException):
                 continue
-            assert name in covered or name in reached, f"{mod.__name__}.{name} is not fuzzed"
+            if isinstance(obj, type):
+                out[f"{mod_name}:{name}"] = obj
+                for member, attr in vars(obj).items():
+                    if member.startswith("_") and member not in dunders:
+                        continue
+                    out[f"{mod_name}:{name}.{member}"] = attr
+            elif callable(obj):
+                out[f"{mod_name}:{name}"] = obj
+    return out
+
+
+# Fixtures (``@name`` targets) and the class each is an instance of: checked by
+# test_the_suite_covers_every_public_name.
+FIXTURE_CLASSES = {
+    "robot": "rpr3:Robot",
+    "reference": "rpr3:Reference",
+    "jct": "rpr3:JointComputedTorque",
+    "oct": "rpr3:OperationalComputedTorque",
+    "pd": "rpr3:PdGravity",
+    "limited": "rpr3:LimitedOperational",
+    "trajectory": "rpr3:Trajectory",
+    "clik_result": "rpr3:ClikResult",
+    "scenario_result": "rpr3:ScenarioResult",
+    "logger": "rpr3:Logger",
+    "log_data": "rpr3:LogData",
+    "pendulum": "rpr3.ident:Pendulum",
+    "linearizing": "rpr3.ident:LinearizingController",
+    "excitation": "rpr3.ident:Excitation",
+    "base_parameters": "rpr3.ident:BaseParameters",
+    "identification": "rpr3.ident:Identification",
+    "run_file": "rpr3:RunFile",
+}
+
+# Public items with no target yet, each with why (issue 29: listed, not hidden; the guard
+# fails for any public item added that is neither fuzzed nor listed here).
+NOT_FUZZED: dict[str, str] = {
+    # The live view binds a port and serves it: tests/python/test_live.py drives it with a
+    # real WebSocket client.
+    **{
+        f"rpr3:{k}": "binds a port (tests/python/test_live.py)"
+        for k in [
+            "LiveServer",
+            "LiveServer.wait_for_client",
+            "LiveServer.close",
+            "LiveServer.url",
+            "LiveServer.closed",
+            "LiveServer.port",
+            "LiveServer.cut_off",
+            "serve_live",
+        ]
+    },
+    "rpr3.ident:PendulumTrajectory.__len__": "a length (no argument)",
+    # rpr3.design (pure Python over the core's design::evaluate, which tests/fuzz.rs fuzzes):
+    # no target yet (issue 29, left for a follow-up: its sweeps and optimisations run for
+    # seconds a call; tests/python/test_design.py checks each).
+    **{
+        f"rpr3.design:{k}": "no fuzz target yet (issue 29 follow-up)"
+        for k in [
+            "Metric",
+            "Task",
+            "Task.scenario",
+            "Task.reference",
+            "Task.controller",
+            "Task.dt",
+            "Task.duration",
+            "Task.kp",
+            "Task.kv",
+            "Task.force_limit",
+            "Task.as_dict",
+            "Task.from_dict",
+            "reference_family",
+            "evaluate",
+            "sweep",
+            "sample_points",
+            "optimize",
+            "OptimizationResult",
+            "OptimizationResult.plot_front",
+            "OptimizationResult.plot_designs",
+            "monte_carlo",
+            "MonteCarloResult",
+            "MonteCarloResult.plot_histogram",
+            "tables_equal",
+            "write_parquet",
+            "read_parquet",
+            "plot_front",
+            "plot_designs",
+            "plot_histogram",
+        ]
+    },
+}
+
+
+def _covered() -> set[str]:
+    """The public items the targets reach: a target's own name, a fixture's method, and every
+    property of a class whose instances the targets return or use (``_nonfinite`` reads them
+    all)."""
+    names = set()
+    for t in T:
+        if t.startswith("@"):
+            fx, _, member = t[1:].partition(".")
+            names.add(f"{FIXTURE_CLASSES.get(fx, '?')}.{member.split('[')[0]}")
+        else:
+            names.add(t.split("[")[0])
+    return names
+
+
+def test_the_suite_covers_every_public_name():
+    """Each public function, class, method and property of rpr3, rpr3.ident, rpr3.plot,
+    rpr3.design and rpr3.examples is a fuzz target (or reached as a result's property, or
+    listed in NOT_FUZZED with its reason); every name listed exists."""
+    items = public_items()
+    covered = _covered()
+    reached = {c for c in FIXTURE_CLASSES.values()} | RESULT_CLASSES
+    missing = []
+    for key, attr in items.items():
+        if key in covered or key in NOT_FUZZED:
+            continue
+        owner = key.rsplit(".", 1)[0] if "." in key.split(":")[1] else None
+        is_property = isinstance(attr, property) or type(attr).__name__ == "getset_descriptor"
+        if owner is not None and is_property and owner in reached:
+            continue  # read by _nonfinite on every instance a target returns
+        if owner is None and key in reached:
+            continue  # a result type: built by the library, reached through the targets
+        missing.append(key)
+    assert not missing, f"{len(missing)} public items have no fuzz target: {missing}"
+    stale = [k for k in NOT_FUZZED if k not in items]
+    assert not stale, f"NOT_FUZZED names no public item: {stale}"
+    assert all(c in items for c in FIXTURE_CLASSES.values())
+
+
+# Result types: returned by the targets (their properties read by _nonfinite), not built by
+# a user.
+RESULT_CLASSES = {
+    "rpr3:Trajectory",
+    "rpr3:ClikResult",
+    "rpr3:ScenarioResult",
+    "rpr3:LogData",
+    "rpr3:RunFile",
+    "rpr3.ident:PendulumObservability",
+    "rpr3.ident:PendulumTrajectory",
+    "rpr3.ident:PendulumReconstruction",
+    "rpr3.ident:Regressor",
+    "rpr3.ident:BaseParameters",
+    "rpr3.ident:Excitation",
+    "rpr3.ident:Identification",
+}
+
+
+def test_the_fixtures_are_of_their_classes(tmp_path):
+    """FIXTURE_CLASSES says the truth: each fixture is an instance of its class."""
+    import importlib
+
+    fx = _fixtures(tmp_path)
+    for name, cls in FIXTURE_CLASSES.items():
+        mod, _, cname = cls.partition(":")
+        assert isinstance(fx[name](), getattr(importlib.import_module(mod), cname)), name
 
 
 # --- the issue's named cases, one regression test each ------------------------------------
