@@ -324,7 +324,7 @@ fn unknown_scenarios_and_bad_overrides() {
 }
 
 /// `|value − printed| ≤ half a unit of the printed number's last digit` (`unit`), with both
-/// numbers in the message.
+/// numbers in the message; and, where `PINS` has the number, `value` against its pin.
 fn printed(what: &str, value: f64, printed: f64, unit: f64) {
     eprintln!("{what}: {value:.6} (README: {printed})");
     assert!(
@@ -332,7 +332,178 @@ fn printed(what: &str, value: f64, printed: f64, unit: f64) {
         "{what}: measured {value}, the README prints {printed} (±{})",
         0.5 * unit
     );
+    let pins: Vec<&(&str, f64, Pin)> = PINS.iter().filter(|p| p.0 == what).collect();
+    assert!(!pins.is_empty(), "{what}: no pin");
+    let ok = pins.iter().any(|(_, pin, kind)| {
+        let tol = match kind {
+            Pin::Relative => 1e-9 * pin.abs(),
+            Pin::Step => 1e-3 + 1e-9,
+            Pin::Floor(f) => *f,
+        };
+        (value - pin).abs() <= tol
+    });
+    assert!(ok, "{what}: {value:.17e} moved from its pin {:?}", pins);
 }
+
+/// How far a pinned number may move: regression pins, not independent checks (those are in
+/// `findings_checked_by_an_independent_route`), with tolerances a compiler or libm change
+/// cannot reach but a real change of the numerics would.
+#[derive(Debug)]
+enum Pin {
+    /// 1e-9 relative: an O(1) value of a smooth computation.
+    Relative,
+    /// One sample (1 ms): a time read off the output grid (a settling time, a crossing).
+    Step,
+    /// An absolute floor: a round-off-level error, which only has to stay that small.
+    Floor(f64),
+}
+
+/// Every number `printed` checks, pinned to all its digits (from a run on 2026-12-22).
+const PINS: &[(&str, f64, Pin)] = &[
+    ("clik-test1 inverse settling [s]", 4.926, Pin::Step),
+    ("clik-test1 transpose settling [s]", 5.852, Pin::Step),
+    (
+        "clik-test1 damped error at 10 s",
+        0.32184616029224533,
+        Pin::Relative,
+    ),
+    (
+        "clik-test1 transpose error at 1 s",
+        8.088194089357167,
+        Pin::Relative,
+    ),
+    (
+        "clik-test1 inverse error at 1 s",
+        9.707778771009238,
+        Pin::Relative,
+    ),
+    (
+        "clik-test2 inverse K=1 peak",
+        0.003995196216924725,
+        Pin::Relative,
+    ),
+    (
+        "clik-test2 inverse K=20 peak",
+        0.00025098296808835586,
+        Pin::Relative,
+    ),
+    (
+        "clik-test2 transpose K=1 peak",
+        6.975922791777682,
+        Pin::Relative,
+    ),
+    (
+        "clik-test2 transpose K=20 peak",
+        0.49603374191895866,
+        Pin::Relative,
+    ),
+    (
+        "clik-test2 damped K=1 peak",
+        4.537797164742229,
+        Pin::Relative,
+    ),
+    (
+        "clik-test2 damped K=20 peak",
+        0.4941149956981596,
+        Pin::Relative,
+    ),
+    (
+        "clik-test2 transpose K=21 largest leg error",
+        2.611205305295843,
+        Pin::Relative,
+    ),
+    (
+        "clik-test2 transpose K=30 largest leg error",
+        7.552190800886962,
+        Pin::Relative,
+    ),
+    (
+        "clik-test3 near: φ error up to [rad]",
+        0.3055866169246614,
+        Pin::Relative,
+    ),
+    (
+        "clik-test3 away: φ error up to [rad]",
+        0.01926025843931778,
+        Pin::Relative,
+    ),
+    ("control-test1 joint settling [s]", 1.957, Pin::Step),
+    ("control-test1 operational settling [s]", 1.841, Pin::Step),
+    (
+        "control-test1 joint final error",
+        5.25e-11,
+        Pin::Floor(5e-11),
+    ),
+    (
+        "control-test1 operational final error",
+        3.78e-11,
+        Pin::Floor(5e-11),
+    ),
+    (
+        "control-test2 operational peak",
+        1.0158620721982095,
+        Pin::Relative,
+    ),
+    (
+        "control-test2 joint peak",
+        1.0260191850518707,
+        Pin::Relative,
+    ),
+    (
+        "control-test2 operational RMS",
+        0.14881105666849673,
+        Pin::Relative,
+    ),
+    (
+        "control-test2 joint RMS",
+        0.15212001603589095,
+        Pin::Relative,
+    ),
+    (
+        "control-test2 final error",
+        0.00029477106476876103,
+        Pin::Relative,
+    ),
+    (
+        "control-test2 final error",
+        0.0003036609225944072,
+        Pin::Relative,
+    ),
+    (
+        "control-test2 unlimited peak force",
+        559.2419553114065,
+        Pin::Relative,
+    ),
+    (
+        "limited: active fraction [%]",
+        3.2348382580870956,
+        Pin::Relative,
+    ),
+    ("limited: peak error", 3.2917451666419373, Pin::Relative),
+    ("limited: final error", 0.0003036609225944072, Pin::Relative),
+    // The independent checks' own numbers (closed forms, the reference's crossing).
+    (
+        "control-test1 operational closed-form settling [s]",
+        1.8402334549645865,
+        Pin::Relative,
+    ),
+    (
+        "control-test1 joint closed-form settling [s]",
+        1.958,
+        Pin::Step,
+    ),
+    (
+        "clik-test3 reference crosses det J_A = 0 [s]",
+        4.051318557953626,
+        Pin::Relative,
+    ),
+    (
+        "control-test2 peak inverse dynamics along the reference",
+        58.306527956150475,
+        Pin::Relative,
+    ),
+    ("joint-space PD: φ crosses −π/3 at [s]", 0.938, Pin::Step),
+];
 
 fn error_at(r: &rpr3_core::scenario::ScenarioResult, t: f64) -> f64 {
     let k = r.t.iter().position(|&s| s >= t - 1e-9).unwrap();
