@@ -1077,7 +1077,9 @@ proptest! {
     }
 
     /// Logs: a logger into memory on fuzzed steps and events, a run logged, read back from
-    /// the bytes and from a file, cut and repaired; robot files from fuzzed text.
+    /// the bytes and from a file, cut and repaired; robot files from fuzzed text. (The log
+    /// module is the `mcap` feature's: `make test-rust-minimal` builds this file without it.)
+    #[cfg(feature = "mcap")]
     #[test]
     fn logs_and_files(
         x in pose(), v in vec3(10.0), t in real(5.0), cut in 0.0..1.0f64, junk in proptest::collection::vec(any::<u8>(), 0..64),
