@@ -20,7 +20,13 @@ import tomllib
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 # Import name → the distribution that provides it, where the two differ.
-DISTRIBUTION = {"pinocchio": "pin", "distributed": "dask", "yaml": "pyyaml"}
+DISTRIBUTION = {
+    "pinocchio": "pin",
+    "distributed": "dask",
+    "yaml": "pyyaml",
+    "PIL": "pillow",
+    "trove_classifiers": "trove-classifiers",
+}
 
 
 def extra_requirements() -> set[str]:
