@@ -117,7 +117,8 @@ def clik_figure(
 
 def path_panel(ax: Any, robot: Robot, pose: np.ndarray, ref: np.ndarray | None, title: str) -> None:
     """The path panel of the run figures: the mechanism at the first and last poses (when
-    there are any), the reference's path (when given) and the platform's, in ``ax``."""
+    there are any), the reference's path (when given) and the platform's, in ``ax``. Raises
+    nothing of its own."""
     from .plot import draw_mechanism
 
     if len(pose):
