@@ -230,20 +230,20 @@ struct RunPlaces {
     outputs: [Option<Place>; 3],
 }
 
-/// The step at which [`RunFile::check`] samples a reference [s]: 10 ms, as `rpr3 demo` checks
+/// The step at which [`RunFile::check`] samples a reference (s): 10 ms, as `rpr3 demo` checks
 /// whether a report scenario applies to a design.
 pub const REFERENCE_CHECK_STEP: f64 = 0.01;
 
 /// Where a motion first puts a leg outside its stroke ([`reference_stroke_exit`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StrokeExit {
-    /// The sample's time [s]; `None` for the start pose.
+    /// The sample's time (s); `None` for the start pose.
     pub t: Option<f64>,
     /// The pose there [length, length, rad].
     pub pose: Pose,
     /// The leg (0-based index; messages count from 1).
     pub leg: usize,
-    /// Its length there [length].
+    /// Its length there (length units).
     pub length: f64,
     /// Its stroke.
     pub stroke: Stroke,
