@@ -46,7 +46,7 @@ import numpy as np
 import rpr3
 from rpr3 import _cli_log
 from rpr3._cli import common_options, load_robot, robot_label
-from rpr3._runfile import NO_SETTLING, fmt_figure, summary_lines
+from rpr3._runfile import NO_SETTLING_NOTE, fmt_figure, summary_lines
 
 # Modules that add subcommands: each defines ``add_commands(subparsers, common)``.
 COMMAND_MODULES: list[str] = ["rpr3._cli_design"]
@@ -557,7 +557,7 @@ def summary_markdown(
         "initial error; det J_A in length units; forces in the robot's force unit "
         "(mass · length / s²). Legs are numbered from 1.",
         "",
-        f"{NO_SETTLING[0].upper() + NO_SETTLING[1:]}.",
+        NO_SETTLING_NOTE,
         "",
         "| scenario | variant | final error | peak error | settling [s] | min abs det J_A | peak force | outcome | verdict | files |",
         "|---|---|---|---|---|---|---|---|---|---|",

@@ -38,6 +38,10 @@ NO_SETTLING = (
 )
 
 
+# The same as a sentence of its own, for the summaries' notes.
+NO_SETTLING_NOTE = NO_SETTLING[0].upper() + NO_SETTLING[1:] + "."
+
+
 def summary_lines(summary: Mapping[str, object]) -> list[str]:
     """A run summary's figures as the command prints them, one line each with its unit, and a
     line saying why the settling time is empty when it is. Raises nothing of its own."""
@@ -73,7 +77,7 @@ def summary_markdown(run: RunFile, result: ScenarioResult) -> str:
         f"{100 * s['limits_active_fraction']:.1f} % |",
     ]
     if s["settling_time"] is None:
-        lines += ["", NO_SETTLING[0].upper() + NO_SETTLING[1:] + "."]
+        lines += ["", NO_SETTLING_NOTE]
     return "\n".join(lines) + "\n"
 
 

@@ -189,50 +189,68 @@ fn summarise(robot: &Robot, r: &mut ScenarioResult) {
 /// and `tolerance`. The error names the first override that does not apply.
 pub fn check_applicable(name: &str, o: &ScenarioOptions) -> Result<(), ScenarioError> {
     let clik = name.starts_with("clik-");
-    let given: [(&str, bool, &str); 9] = [
-        ("law", o.law.is_some(), "a CLIK law"),
-        ("gain", o.gain.is_some(), "the CLIK gain K"),
-        ("method", o.method.is_some(), "the CLIK integration rule"),
-        ("at", o.at.is_some(), "clik-test3's centre"),
-        ("damping", o.damping.is_some(), "the damped law's k"),
-        ("kp", o.kp.is_some(), "a controller's gain K_p"),
-        ("kv", o.kv.is_some(), "a controller's gain K_v"),
+    let damped = o.law == Some(ClikLaw::Damped);
+    let operational = name.starts_with("control-operational");
+    // (the option, whether it is given, what it is, whether it applies to `name`)
+    let given: [(&str, bool, &str, bool); 9] = [
+        ("law", o.law.is_some(), "a CLIK law", clik),
+        ("gain", o.gain.is_some(), "the CLIK gain K", clik),
+        (
+            "method",
+            o.method.is_some(),
+            "the CLIK integration rule",
+            clik,
+        ),
+        (
+            "at",
+            o.at.is_some(),
+            "clik-test3's centre",
+            name == "clik-test3",
+        ),
+        (
+            "damping",
+            o.damping.is_some(),
+            "the damped law's k",
+            clik && damped,
+        ),
+        ("kp", o.kp.is_some(), "a controller's gain K_p", !clik),
+        ("kv", o.kv.is_some(), "a controller's gain K_v", !clik),
         (
             "force_limit",
             o.force_limit.is_some(),
             "the operational-space controller's force limit",
+            operational,
         ),
-        ("model", o.model.is_some(), "a controller's own model"),
+        (
+            "model",
+            o.model.is_some(),
+            "a controller's own model",
+            !clik,
+        ),
     ];
-    for (key, set, what) in given {
-        if !set || !SCENARIOS.contains(&name) {
+    if !SCENARIOS.contains(&name) {
+        return Ok(());
+    }
+    for (key, set, what, applies) in given {
+        if !set || applies {
             continue;
         }
-        let applies = match key {
-            "law" | "gain" | "method" => clik,
-            "at" => name == "clik-test3",
-            "damping" => clik && o.law == Some(ClikLaw::Damped),
-            "kp" | "kv" | "model" => !clik,
-            _ => name.starts_with("control-operational"),
+        let why = match key {
+            "damping" if clik => "it applies to the damped law only (law = damped)",
+            "force_limit" if !clik => "it applies to the operational-space scenarios only",
+            "at" if clik => "it applies to clik-test3 only",
+            _ if clik => {
+                "a CLIK scenario takes law, gain, damping, dt, duration, method, at \
+                 (clik-test3) and tolerance"
+            }
+            _ => {
+                "a controller scenario takes kp, kv, dt, duration, force_limit \
+                 (operational space), model and tolerance"
+            }
         };
-        if !applies {
-            let why = match key {
-                "damping" if clik => "it applies to the damped law only (law = damped)".to_string(),
-                "force_limit" if !clik => {
-                    "it applies to the operational-space scenarios only".to_string()
-                }
-                "at" if clik => "it applies to clik-test3 only".to_string(),
-                _ if clik => "a CLIK scenario takes law, gain, damping, dt, duration, method, at \
-                              (clik-test3) and tolerance"
-                    .to_string(),
-                _ => "a controller scenario takes kp, kv, dt, duration, force_limit \
-                      (operational space), model and tolerance"
-                    .to_string(),
-            };
-            return Err(ScenarioError(format!(
-                "{key} ({what}) does not apply to {name}: {why}"
-            )));
-        }
+        return Err(ScenarioError(format!(
+            "{key} ({what}) does not apply to {name}: {why}"
+        )));
     }
     Ok(())
 }
