@@ -993,7 +993,7 @@ fn platform_joint_friction<T: Lane>(c: &LegConstants<T>, theta_rate: T, phid: f6
 /// `[m00, m01, m02, m11, m12, m22]`, by an unrolled `LDLᵀ` factorisation (no square root,
 /// three divisions); `None` if `M` is not positive definite.
 #[inline(always)]
-fn solve_spd3(m: &[f64; 6], b: &Vec3) -> Option<Vec3> {
+pub(crate) fn solve_spd3(m: &[f64; 6], b: &Vec3) -> Option<Vec3> {
     let [m00, m01, m02, m11, m12, m22] = *m;
     if !(m00 > 0.0) {
         return None;

@@ -39,6 +39,10 @@ use crate::singularity::{LocusGrid, singular_values3};
 use crate::workspace::{ConstantOrientationWorkspace, OrientationIntervals, Progress};
 use std::f64::consts::{PI, TAU};
 
+mod dynamics;
+mod kkt;
+pub use dynamics::{FamilyDynamics, MechanismInertia};
+
 /// A member of the planar 3-DOF parallel family: three legs of any kinds ([`Leg`]) holding
 /// one platform. Validated once by [`Mechanism::new`]; immutable.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,6 +51,7 @@ pub struct Mechanism {
     length_scale: f64,
     platform_radius: f64,
     home: Pose,
+    inertia: MechanismInertia,
 }
 
 /// A leg's actuated coordinate outside its range.
@@ -156,11 +161,13 @@ impl Mechanism {
         let pc = centroid(&platform);
         let platform_radius = crate::math::rms_radius(&platform);
         let home = home_pose(&legs, pc);
+        let inertia = MechanismInertia::default_for(&legs);
         Ok(Self {
             legs,
             length_scale: base_diameter.max(platform_diameter),
             platform_radius,
             home,
+            inertia,
         })
     }
 
@@ -176,7 +183,9 @@ impl Mechanism {
                 max: robot.strokes()[i].max,
             },
         });
-        Self::new(legs).expect("a valid robot is a valid member")
+        Self::new(legs)
+            .and_then(|m| m.with_inertia(MechanismInertia::of_robot(robot)))
+            .expect("a valid robot is a valid member")
     }
 
     /// A 3-RRR on the reference design's footprint (docs/model.md §11): the reference base

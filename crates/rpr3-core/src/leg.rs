@@ -42,6 +42,10 @@ use crate::math::wrap_angle;
 use crate::math::{Pose, Vec2, Vec3, atan2, perp, sin_cos};
 use std::f64::consts::{PI, TAU};
 
+mod dynamics;
+pub(crate) use dynamics::leg_dynamics;
+pub use dynamics::{LegInertia, LinkInertia};
+
 /// The kind of a leg and the geometry its kind adds to the base and platform joints.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum LegKind {
@@ -288,6 +292,25 @@ pub(crate) fn platform_joint(pose: &Pose, (s, c): (f64, f64), platform: &Vec2) -
     (Vec2::new(pose[0], pose[1]) + r, r)
 }
 
+/// The velocity product `c_i` (the [module](self)'s formula, its one home) of a leg with link
+/// `e`, arm `r` and distal point and distance `distal` ([`Leg::distal`]) at platform velocity
+/// `velocity` and actuated rate `qd`, with the link's rate `ė = ṗ + φ̇ perp(r) − D' q̇` it
+/// passes through.
+#[inline(always)]
+pub(crate) fn velocity_product_of(
+    e: &Vec2,
+    r: &Vec2,
+    distal: &(Vec2, Vec2, Vec2, [f64; 3]),
+    velocity: &Vec3,
+    qd: f64,
+) -> (f64, Vec2) {
+    let (_, d1, d2, [l, l1, l2]) = *distal;
+    let phid = velocity[2];
+    let ed = Vec2::new(velocity[0], velocity[1]) + phid * perp(r) - qd * d1;
+    let c = ed.norm_squared() - phid * phid * e.dot(r) - qd * qd * (e.dot(&d2) + l1 * l1 + l * l2);
+    (c, ed)
+}
+
 /// The point of a leg from its joint `c`, arm `r`, coordinate `q`, distal point and rate and
 /// distance: the one place `A_i`, `B_ii` and the scale are written.
 // The eight numbers are the leg's state in the module's table, named as there.
@@ -451,11 +474,8 @@ impl Leg {
     #[inline]
     pub fn velocity_product(&self, pose: &Pose, velocity: &Vec3, q: f64, qd: f64) -> f64 {
         let (c, r) = platform_joint(pose, sin_cos(pose[2]), &self.platform);
-        let (d, d1, d2, [l, l1, l2]) = self.distal(q);
-        let e = c - d;
-        let phid = velocity[2];
-        let ed = Vec2::new(velocity[0], velocity[1]) + phid * perp(&r) - qd * d1;
-        ed.norm_squared() - phid * phid * e.dot(&r) - qd * qd * (e.dot(&d2) + l1 * l1 + l * l2)
+        let distal = self.distal(q);
+        velocity_product_of(&(c - distal.0), &r, &distal, velocity, qd).0
     }
 
     /// The inverse kinematics of this leg: the actuated coordinate that puts its platform
