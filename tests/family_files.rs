@@ -343,7 +343,7 @@ fn errors_name_the_key_and_the_line() {
         at(&err(&text)),
         (
             Some("leg[1].piston_mass"),
-            Some(line_of(&text, "piston_mass"))
+            Some(line_of(&text, "piston_mass = 1.0\nangle_range"))
         )
     );
 
@@ -931,4 +931,88 @@ proptest! {
         let _ = Mechanism::from_toml(&t);
         let _ = Robot::from_toml(&t);
     }
+}
+
+/// The dynamics keys: every mass, centre, inertia and friction coefficient drawn per leg on
+/// a mixed robot (an RPR leg's links not the 3-RPR's bars, so the override keys are written)
+/// round-trips bit for bit; a 3-RPR robot file reads with the 3-RPR's own parameters; a bad
+/// value is named by its key and line.
+#[test]
+fn dynamics_keys_round_trip_and_name_their_errors() {
+    use rpr3_core::family::MechanismInertia;
+    use rpr3_core::leg::LinkInertia;
+    let m = Mechanism::new(mixed_legs()).unwrap();
+    let mut s = 0.37_f64;
+    let mut next = || {
+        s = (s * 7919.0 + 0.123).fract();
+        s * 10.0
+    };
+    let mut inertia = *m.inertia();
+    for leg in &mut inertia.legs {
+        leg.proximal = LinkInertia {
+            mass: next(),
+            com: next(),
+            inertia: next(),
+        };
+        leg.distal = LinkInertia {
+            mass: next(),
+            com: next(),
+            inertia: next(),
+        };
+        leg.actuator_damping = next();
+        leg.passive_damping = next();
+        leg.platform_damping = next();
+    }
+    // A PRR slider's centre and inertia are not used (and not written): 0.
+    inertia.legs[2].proximal.com = 0.0;
+    inertia.legs[2].proximal.inertia = 0.0;
+    inertia.gravity = Vec2::new(next(), -next());
+    inertia.platform.mass = next();
+    inertia.platform.inertia = next();
+    let m = m.with_inertia(inertia).unwrap();
+    let text = m.to_toml();
+    assert!(
+        text.contains("cylinder_com") && text.contains("elbow_damping"),
+        "{text}"
+    );
+    assert_eq!(Mechanism::from_toml(&text).unwrap(), m);
+
+    // A 3-RPR robot file with gravity and friction.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/vertical.toml");
+    let robot = Robot::from_file(&path).unwrap();
+    let read = Mechanism::from_file(&path).unwrap();
+    assert_eq!(*read.inertia(), MechanismInertia::of_robot(&robot));
+    assert_eq!(read, Mechanism::from_robot(&robot));
+    // An all-RPR member's file is still a 3-RPR robot file, with its dynamics.
+    assert_eq!(Robot::from_toml(&read.to_toml()).unwrap(), robot);
+
+    for (from, to, key) in [
+        (
+            "elbow_damping = ",
+            "elbow_damping = -",
+            "leg[1].elbow_damping",
+        ),
+        ("slider_mass = ", "slider_mass = -", "leg[2].slider_mass"),
+        ("piston_mass = ", "piston_mass = -", "leg[0].piston_mass"),
+        (
+            "distal_inertia = ",
+            "distal_inertia = -",
+            "leg[1].distal_inertia",
+        ),
+        ("\nmass = ", "\nmass = -", "platform.mass"),
+    ] {
+        let bad = text.replacen(from, to, 1);
+        let e = err(&bad);
+        let needle = to.trim_start_matches('\n');
+        assert_eq!(at(&e), (Some(key), Some(line_of(&bad, needle))), "{e}");
+    }
+    let bad = text.replacen("cylinder_length = ", "cylinder_length = -", 1);
+    let e = err(&bad);
+    assert_eq!(
+        at(&e),
+        (
+            Some("leg[0].cylinder_length"),
+            Some(line_of(&bad, "cylinder_length = -"))
+        )
+    );
 }

@@ -37,11 +37,38 @@
 //!                             #   kinematics picks (default +1)
 //! ```
 //!
-//! The 3-RPR file's other keys are accepted and not used (a [`Mechanism`] holds kinematics
-//! only): the top-level `gravity = [gx, gy]` and `[platform]` table (`mass`, `inertia`), and on
-//! an RPR leg `cylinder_length`, `cylinder_mass`, `piston_length`, `piston_mass`,
-//! `actuator_damping`, `base_damping`, `platform_damping`. They must still be numbers (their
-//! values are checked by [`Robot::from_toml`](crate::Robot::from_toml), which reads them).
+//! The dynamics keys ([`crate::family::MechanismInertia`]; docs/model.md §12), each
+//! optional, a missing one at its default:
+//!
+//! ```toml
+//! gravity = [0.0, -9.81]      # in the base plane [length/s²] (top level; default none)
+//! [platform]
+//! mass = 3.0                  # at the platform frame's origin (default 3)
+//! inertia = 25.0              # about it (default 25)
+//!
+//! # every leg: viscous friction (default 0)
+//! actuator_damping = 0.0      # the actuated joint [effort/rate]
+//! platform_damping = 0.0      # the platform revolute [torque/(rad/s)]
+//! # RPR: the 3-RPR's slender cylinder (from B_i) and piston (ending at C_i)
+//! cylinder_length = 60.0      # (default 60); cylinder_mass (2), piston_length (30),
+//! piston_mass = 1.0           #   piston_mass (1); cylinder_com, cylinder_inertia,
+//!                             #   piston_com, piston_inertia override the bars' centre
+//!                             #   (the piston's from C_i) and inertia
+//! base_damping = 0.0          # the base revolute
+//! # RRR: each link's mass (default 1), centre of mass along it (default mid-link: the
+//! # proximal link's from B_i, the distal link's from the elbow) and inertia about it
+//! # (default a uniform bar's, m L²/12)
+//! proximal_mass = 1.0         # and proximal_com, proximal_inertia
+//! distal_mass = 1.0           # and distal_com, distal_inertia
+//! elbow_damping = 0.0         # the elbow
+//! # PRR: the slider carriage's mass and the distal link's (from the slider joint)
+//! slider_mass = 1.0           # (default 1)
+//! distal_mass = 1.0           # and distal_com, distal_inertia
+//! slider_joint_damping = 0.0  # the slider's revolute
+//! ```
+//!
+//! So a 3-RPR robot file reads with its dynamic parameters, and an all-RPR mechanism's file
+//! is a 3-RPR robot file.
 //!
 //! Units are any consistent set; angles are radians. Keys are checked: a misspelt key, a key
 //! of another kind (`proximal_length` on a PRR leg), an unknown `kind`, a value of the wrong
@@ -57,9 +84,10 @@
 
 use super::{Doc, FileError, Place, Table, num, nums, read_text, write_text};
 use crate::error::ModelError;
-use crate::family::Mechanism;
-use crate::leg::{JointRange, Leg, LegKind};
+use crate::family::{Mechanism, MechanismInertia};
+use crate::leg::{JointRange, Leg, LegInertia, LegKind, LinkInertia};
 use crate::math::Vec2;
+use crate::robot::{LegParameters, PlatformParameters};
 use std::f64::consts::PI;
 use std::path::Path;
 use toml::de::DeValue;
@@ -69,32 +97,78 @@ use super::robot::ROBOT_FORMAT;
 /// The kinds' names as the files write them.
 const KINDS: [&str; 3] = ["RPR", "RRR", "PRR"];
 
-/// The keys of an RPR leg besides `kind`, `base` and `platform` (its range, then the 3-RPR
-/// dynamic keys a [`Mechanism`] accepts and does not use).
-const RPR_KEYS: [&str; 8] = [
+/// The keys of an RPR leg besides `kind`, `base` and `platform`: its range, the 3-RPR's
+/// slender cylinder and piston, their optional overrides, its joints' friction.
+const RPR_KEYS: [&str; 12] = [
     "stroke",
     "cylinder_length",
     "cylinder_mass",
     "piston_length",
     "piston_mass",
+    "cylinder_com",
+    "cylinder_inertia",
+    "piston_com",
+    "piston_inertia",
     "actuator_damping",
     "base_damping",
     "platform_damping",
 ];
 /// The keys of an RRR leg besides `kind`, `base` and `platform`.
-const RRR_KEYS: [&str; 4] = [
+const RRR_KEYS: [&str; 13] = [
     "proximal_length",
     "distal_length",
     "working_mode",
     "angle_range",
+    "proximal_mass",
+    "proximal_com",
+    "proximal_inertia",
+    "distal_mass",
+    "distal_com",
+    "distal_inertia",
+    "actuator_damping",
+    "elbow_damping",
+    "platform_damping",
 ];
 /// The keys of a PRR leg besides `kind`, `base` and `platform`.
-const PRR_KEYS: [&str; 4] = [
+const PRR_KEYS: [&str; 11] = [
     "rail_direction",
     "rail_range",
     "distal_length",
     "working_mode",
+    "slider_mass",
+    "distal_mass",
+    "distal_com",
+    "distal_inertia",
+    "actuator_damping",
+    "slider_joint_damping",
+    "platform_damping",
 ];
+
+/// The file key of a [`LegInertia`] field (as [`LegInertia::check`] names it) on a leg of
+/// `kind`.
+fn inertia_key(kind: &str, field: &str) -> Option<&'static str> {
+    Some(match (kind, field) {
+        ("RPR", "proximal.mass") => "cylinder_mass",
+        ("RPR", "proximal.com") => "cylinder_com",
+        ("RPR", "proximal.inertia") => "cylinder_inertia",
+        ("RPR", "distal.mass") => "piston_mass",
+        ("RPR", "distal.com") => "piston_com",
+        ("RPR", "distal.inertia") => "piston_inertia",
+        ("RPR", "passive_damping") => "base_damping",
+        ("RRR", "proximal.mass") => "proximal_mass",
+        ("RRR", "proximal.com") => "proximal_com",
+        ("RRR", "proximal.inertia") => "proximal_inertia",
+        ("RRR", "passive_damping") => "elbow_damping",
+        ("PRR", "proximal.mass") => "slider_mass",
+        ("PRR", "passive_damping") => "slider_joint_damping",
+        (_, "distal.mass") => "distal_mass",
+        (_, "distal.com") => "distal_com",
+        (_, "distal.inertia") => "distal_inertia",
+        (_, "actuator_damping") => "actuator_damping",
+        (_, "platform_damping") => "platform_damping",
+        _ => return None,
+    })
+}
 
 fn kind_keys(kind: &str) -> &'static [&'static str] {
     match kind {
@@ -122,10 +196,12 @@ struct LegPlaces {
 }
 
 impl LegPlaces {
+    /// The place of a field as the core names it after `legs[i].` (`distal_length`,
+    /// `base.x`, `range`, `distal.mass`).
     fn of(&self, field: &str) -> Place {
         let field = match field {
             "range" => range_key(self.kind),
-            f => f,
+            f => inertia_key(self.kind, f).unwrap_or_else(|| f.split('.').next().unwrap_or(f)),
         };
         self.fields
             .iter()
@@ -172,9 +248,91 @@ fn read_range(t: &Table<'_, '_>, key: &'static str) -> Result<Option<JointRange>
         .map(|[min, max]| JointRange { min, max }))
 }
 
+/// A leg's mass properties and friction from its keys, each missing one at its default: a
+/// link of length `L` and mass `m` (default 1) a uniform bar (centre `L/2`, inertia
+/// `m L²/12`); an RPR leg's cylinder and piston the 3-RPR's bars of `cylinder_length`
+/// (default 60), `cylinder_mass` (2), `piston_length` (30), `piston_mass` (1), whose centre
+/// and inertia `cylinder_com`, `cylinder_inertia`, `piston_com`, `piston_inertia` override; a
+/// PRR slider of `slider_mass` (1); no friction.
+fn read_inertia(t: &Table<'_, '_>, kind: &str, leg: &LegKind) -> Result<LegInertia, FileError> {
+    let get =
+        |key: &'static str, default: f64| Ok::<_, FileError>(t.number(key)?.unwrap_or(default));
+    let link =
+        |mass: &'static str, com: &'static str, inertia: &'static str, length: f64, m0: f64| {
+            let m = get(mass, m0)?;
+            let bar = LinkInertia::bar(m, length);
+            Ok::<_, FileError>(LinkInertia {
+                mass: m,
+                com: get(com, bar.com)?,
+                inertia: get(inertia, bar.inertia)?,
+            })
+        };
+    let positive = |key: &'static str, default: f64| {
+        let v = get(key, default)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(t.place_of(key).error(format!("must be > 0, got {v}")))
+        }
+    };
+    let (proximal, distal, passive) = match *leg {
+        LegKind::Rrr {
+            proximal_length: a,
+            distal_length: b,
+        } => (
+            link("proximal_mass", "proximal_com", "proximal_inertia", a, 1.0)?,
+            link("distal_mass", "distal_com", "distal_inertia", b, 1.0)?,
+            "elbow_damping",
+        ),
+        LegKind::Prr {
+            distal_length: b, ..
+        } => (
+            LinkInertia {
+                mass: get("slider_mass", 1.0)?,
+                com: 0.0,
+                inertia: 0.0,
+            },
+            link("distal_mass", "distal_com", "distal_inertia", b, 1.0)?,
+            "slider_joint_damping",
+        ),
+        LegKind::Rpr => {
+            let d = LegParameters::default();
+            let (d1, d2) = (
+                positive("cylinder_length", d.cylinder_length)?,
+                positive("piston_length", d.piston_length)?,
+            );
+            (
+                link(
+                    "cylinder_mass",
+                    "cylinder_com",
+                    "cylinder_inertia",
+                    d1,
+                    d.cylinder_mass,
+                )?,
+                link(
+                    "piston_mass",
+                    "piston_com",
+                    "piston_inertia",
+                    d2,
+                    d.piston_mass,
+                )?,
+                "base_damping",
+            )
+        }
+    };
+    debug_assert!(kind_keys(kind).contains(&passive));
+    Ok(LegInertia {
+        proximal,
+        distal,
+        actuator_damping: get("actuator_damping", 0.0)?,
+        passive_damping: get(passive, 0.0)?,
+        platform_damping: get("platform_damping", 0.0)?,
+    })
+}
+
 /// Read one `[[leg]]` table: the leg as given (not yet checked: [`Mechanism::new`] checks and
-/// normalises it, once) and where its keys are.
-fn read_leg(t: &Table<'_, '_>) -> Result<(Leg, LegPlaces), FileError> {
+/// normalises it, once), its mass properties and where its keys are.
+fn read_leg(t: &Table<'_, '_>) -> Result<(Leg, LegInertia, LegPlaces), FileError> {
     let kind = t.choice("kind", &KINDS)?.unwrap_or("RPR");
     // A key of another kind is named as such (before `finish` would call it unknown).
     let own = kind_keys(kind);
@@ -234,13 +392,10 @@ fn read_leg(t: &Table<'_, '_>) -> Result<(Leg, LegPlaces), FileError> {
                 min: 30.0,
                 max: 90.0,
             });
-            // The 3-RPR's dynamic keys: accepted, numbers, not used here.
-            for key in &RPR_KEYS[1..] {
-                t.number(key)?;
-            }
             (LegKind::Rpr, 1, r)
         }
     };
+    let inertia = read_inertia(t, kind, &leg_kind)?;
     let fields: Vec<(&'static str, Place)> = ["kind", "base", "platform"]
         .iter()
         .chain(own.iter())
@@ -258,12 +413,19 @@ fn read_leg(t: &Table<'_, '_>) -> Result<(Leg, LegPlaces), FileError> {
         table: t.place(),
         fields,
     };
-    Ok((leg, places))
+    Ok((leg, inertia, places))
 }
 
 /// Point a validation error of [`Mechanism::new`] at the key it comes from: the core names
 /// fields `legs[1].distal_length`, `legs[0].base.x`, `base[2].y`.
-fn model_error(e: &ModelError, legs: &[LegPlaces], root: &Table<'_, '_>) -> FileError {
+fn model_error(
+    e: &ModelError,
+    legs: &[LegPlaces],
+    root: &Table<'_, '_>,
+    platform: &[(&str, Place)],
+    gravity: &Place,
+) -> FileError {
+    let root_place = || root.place();
     let index = |s: &str| -> Option<usize> {
         let a = s.find('[')?;
         let b = s[a..].find(']')? + a;
@@ -271,9 +433,18 @@ fn model_error(e: &ModelError, legs: &[LegPlaces], root: &Table<'_, '_>) -> File
     };
     let field_place = |argument: &str| -> Place {
         if let Some(rest) = argument.strip_prefix("legs[") {
-            if let (Some(i), Some(f)) = (index(argument), rest.split('.').nth(1)) {
+            if let (Some(i), Some((_, f))) = (index(argument), rest.split_once('.')) {
                 return legs[i].of(f);
             }
+        }
+        if let Some(f) = argument.strip_prefix("platform.") {
+            return platform
+                .iter()
+                .find(|(k, _)| *k == f)
+                .map_or_else(root_place, |(_, p)| p.clone());
+        }
+        if argument.starts_with("gravity") {
+            return gravity.clone();
         }
         for field in ["base", "platform"] {
             if argument.starts_with(&format!("{field}[")) {
@@ -368,11 +539,26 @@ fn mechanism_from_table(t: &Table<'_, '_>) -> Result<Mechanism, FileError> {
             )));
         }
     }
-    // The 3-RPR's dynamic keys: accepted, type-checked, not used by a Mechanism.
-    t.numbers::<2>("gravity")?;
+    let mut inertia = MechanismInertia {
+        platform: PlatformParameters::default(),
+        legs: [LegInertia::default(); 3],
+        gravity: Vec2::zeros(),
+    };
+    if let Some(g) = t.numbers::<2>("gravity")? {
+        inertia.gravity = Vec2::new(g[0], g[1]);
+    }
+    let mut platform_places = Vec::new();
     if let Some(p) = t.table("platform")? {
-        p.number("mass")?;
-        p.number("inertia")?;
+        if let Some(m) = p.number("mass")? {
+            inertia.platform.mass = m;
+        }
+        if let Some(i) = p.number("inertia")? {
+            inertia.platform.inertia = i;
+        }
+        platform_places = vec![
+            ("mass", p.place_of("mass")),
+            ("inertia", p.place_of("inertia")),
+        ];
         p.finish()?;
     }
     let legs_item = t.get("leg").ok_or_else(|| {
@@ -395,13 +581,121 @@ fn mechanism_from_table(t: &Table<'_, '_>) -> Result<Mechanism, FileError> {
     for (i, item) in items.iter().enumerate() {
         let key = format!("{}[{i}]", t.key("leg"));
         let lt = item.table(&key)?;
-        let (leg, p) = read_leg(&lt)?;
+        let (leg, leg_inertia, p) = read_leg(&lt)?;
         lt.finish()?;
         legs.push(leg);
+        inertia.legs[i] = leg_inertia;
         places.push(p);
     }
     let legs: [Leg; 3] = [legs[0], legs[1], legs[2]];
-    Mechanism::new(legs).map_err(|e| model_error(&e, &places, t))
+    let gravity = t.place_of("gravity");
+    Mechanism::new(legs)
+        .and_then(|m| m.with_inertia(inertia))
+        .map_err(|e| model_error(&e, &places, t, &platform_places, &gravity))
+}
+
+/// A leg's mass and friction keys ([`read_inertia`]'s), every one written. An RPR leg's
+/// cylinder and piston are written as the 3-RPR's bars (`cylinder_length = 2·com`), with the
+/// override keys only where the link is not that bar (so a 3-RPR's file stays a 3-RPR robot
+/// file).
+fn write_inertia(s: &mut String, kind: &LegKind, l: &LegInertia) {
+    let mut key =
+        |k: &str, v: f64, what: &str| s.push_str(&format!("{k} = {}  # {what}\n", num(v)));
+    let link =
+        |key: &mut dyn FnMut(&str, f64, &str), prefix: &str, link: &LinkInertia, what: &str| {
+            key(
+                &format!("{prefix}_mass"),
+                link.mass,
+                &format!("{what}'s mass [mass]"),
+            );
+            key(
+                &format!("{prefix}_com"),
+                link.com,
+                &format!("{what}'s centre of mass along it [length]"),
+            );
+            key(
+                &format!("{prefix}_inertia"),
+                link.inertia,
+                &format!("{what}'s inertia about its centre of mass [mass length^2]"),
+            );
+        };
+    let passive = match kind {
+        LegKind::Rpr => {
+            for (prefix, link, what) in [
+                ("cylinder", &l.proximal, "cylinder, from B"),
+                ("piston", &l.distal, "piston, from the platform joint"),
+            ] {
+                let length = 2.0 * link.com;
+                key(
+                    &format!("{prefix}_length"),
+                    length,
+                    &format!("the slender {what} [length]"),
+                );
+                key(
+                    &format!("{prefix}_mass"),
+                    link.mass,
+                    &format!("the {prefix}'s mass [mass]"),
+                );
+                if LinkInertia::bar(link.mass, length) != *link {
+                    key(
+                        &format!("{prefix}_com"),
+                        link.com,
+                        &format!("the {prefix}'s centre of mass [length]"),
+                    );
+                    key(
+                        &format!("{prefix}_inertia"),
+                        link.inertia,
+                        &format!("the {prefix}'s inertia about its centre of mass [mass length^2]"),
+                    );
+                }
+            }
+            "base_damping"
+        }
+        LegKind::Rrr { .. } => {
+            link(
+                &mut key,
+                "proximal",
+                &l.proximal,
+                "the proximal link (from B)",
+            );
+            link(
+                &mut key,
+                "distal",
+                &l.distal,
+                "the distal link (from the elbow)",
+            );
+            "elbow_damping"
+        }
+        LegKind::Prr { .. } => {
+            key(
+                "slider_mass",
+                l.proximal.mass,
+                "the slider carriage's mass [mass]",
+            );
+            link(
+                &mut key,
+                "distal",
+                &l.distal,
+                "the distal link (from the slider joint)",
+            );
+            "slider_joint_damping"
+        }
+    };
+    key(
+        "actuator_damping",
+        l.actuator_damping,
+        "viscous, actuated joint [effort/rate]",
+    );
+    key(
+        passive,
+        l.passive_damping,
+        "viscous, the leg's other passive joint [torque/(rad/s)]",
+    );
+    key(
+        "platform_damping",
+        l.platform_damping,
+        "viscous, platform revolute [torque/(rad/s)]",
+    );
 }
 
 impl Mechanism {
@@ -448,6 +742,19 @@ impl Mechanism {
             self.architecture()
         ));
         s.push_str(&format!("rpr3_robot = {ROBOT_FORMAT}\n"));
+        let inertia = self.inertia();
+        s.push_str(&format!(
+            "gravity = {}  # in the base plane [length/s^2]\n\n[platform]\n",
+            nums(&[inertia.gravity.x, inertia.gravity.y])
+        ));
+        s.push_str(&format!(
+            "mass = {}  # at the platform frame's origin [mass]\n",
+            num(inertia.platform.mass)
+        ));
+        s.push_str(&format!(
+            "inertia = {}  # about the platform frame's origin [mass length^2]\n",
+            num(inertia.platform.inertia)
+        ));
         for (i, l) in self.legs().iter().enumerate() {
             let n = i + 1;
             s.push_str(&format!("\n[[leg]]  # leg[{i}]\n"));
@@ -508,6 +815,7 @@ impl Mechanism {
                     ));
                 }
             }
+            write_inertia(&mut s, &l.kind, &inertia.legs[i]);
         }
         s
     }

@@ -121,8 +121,8 @@ impl LegInertia {
         }
     }
 
-    /// Check every number: finite, within [`crate::domain`], masses, inertias and friction
-    /// `≥ 0`. `index` names the leg in errors (`legs[i].proximal.mass`).
+    /// Check every number: finite, within [`crate::domain`] (an inertia, a length squared,
+    /// within its square), masses, inertias and friction `≥ 0`. `index` names the leg in errors (`legs[i].proximal.mass`).
     pub fn check(&self, index: usize) -> Result<(), ModelError> {
         let fields = [
             ("proximal.mass", self.proximal.mass, true),
@@ -137,7 +137,24 @@ impl LegInertia {
         ];
         for (field, v, non_negative) in fields {
             let name = || format!("legs[{index}].{field}");
-            crate::domain::model_finite(name, v)?;
+            if field.ends_with("inertia") {
+                // A length squared: a bar's `m L²/12` within the domain of lengths.
+                let limit = crate::domain::MAX_MAGNITUDE * crate::domain::MAX_MAGNITUDE;
+                if !v.is_finite() {
+                    return Err(ModelError::NonFinite {
+                        argument: name(),
+                        value: v,
+                    });
+                } else if v.abs() > limit {
+                    return Err(ModelError::OutOfDomain {
+                        argument: name(),
+                        value: v,
+                        limit,
+                    });
+                }
+            } else {
+                crate::domain::model_finite(name, v)?;
+            }
             if non_negative && v < 0.0 {
                 return Err(ModelError::Negative {
                     argument: name(),
