@@ -5,12 +5,13 @@
 //!
 //! Run: `cargo bench -p rpr3-core --bench family`. The targets are the ratios
 //! `family_ik_plus_jacobian/3-RRR` ÷ `family_ik_plus_jacobian/3-RPR_robot` ≤ 1.5 and
-//! `family_assembly_modes/3-RRR` ÷ `family_assembly_modes/3-RPR_robot` ≤ 1.5
+//! `family_assembly_modes/3-RRR` ÷ `family_assembly_modes/3-RPR_robot` ≤ 1.5, and
+//! `family_forward_dynamics/3-RRR` ÷ `family_forward_dynamics/3-RPR_robot` ≤ 1.5
 //! (BENCHMARKS.md).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rpr3_core::family::Mechanism;
-use rpr3_core::{Pose, Robot};
+use rpr3_core::{Pose, Robot, Vec3};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -45,6 +46,25 @@ fn family(c: &mut Criterion) {
         assert!(!m.assembly_modes(&q).unwrap().is_empty(), "{name}");
         g.bench_function(name, |b| {
             b.iter(|| black_box(m).assembly_modes(black_box(&q)))
+        });
+    }
+    g.finish();
+
+    // The minimal form's forward dynamics at the same states, at rest under a push.
+    let mut g = c.benchmark_group("family_forward_dynamics");
+    let (v, tau, w) = (
+        Vec3::new(1.0, -0.5, 0.1),
+        Vec3::new(5.0, -3.0, 2.0),
+        Vec3::zeros(),
+    );
+    g.bench_function("3-RPR_robot", |b| {
+        b.iter(|| black_box(&robot).forward_dynamics(black_box(&x), &v, &tau, &w))
+    });
+    for (name, m) in [("3-RPR", &rpr), ("3-RRR", &rrr), ("3-PRR", &prr)] {
+        let x = m.home_pose() + off;
+        assert!(m.forward_dynamics(&x, &v, &tau, &w).is_ok(), "{name}");
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(m).forward_dynamics(black_box(&x), &v, &tau, &w))
         });
     }
     g.finish();

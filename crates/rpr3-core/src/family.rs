@@ -304,13 +304,24 @@ impl Mechanism {
     /// [`Self::points`] in the working modes `modes`.
     #[inline(always)]
     pub fn points_in(&self, pose: &Pose, modes: [i8; 3]) -> Result<[LegPoint; 3], KinematicsError> {
+        self.points_with::<true>(pose, modes)
+    }
+
+    /// [`Self::points_in`]; without `ANGLE` an RRR leg's actuated angle is left `NaN`
+    /// ([`Leg::inverse_point_with`]).
+    #[inline(always)]
+    pub(crate) fn points_with<const ANGLE: bool>(
+        &self,
+        pose: &Pose,
+        modes: [i8; 3],
+    ) -> Result<[LegPoint; 3], KinematicsError> {
         check_finite("pose", pose)?;
         let sc = sin_cos(pose[2]);
         let min = self.min_leg_length();
         let mut out = [LegPoint::default(); 3];
         for i in 0..3 {
             let (c, r) = crate::leg::platform_joint(pose, sc, &self.legs[i].platform);
-            out[i] = self.legs[i].inverse_point(i, &c, &r, modes[i], min)?;
+            out[i] = self.legs[i].inverse_point_with::<ANGLE>(i, &c, &r, modes[i], min)?;
         }
         Ok(out)
     }

@@ -425,20 +425,34 @@ impl Leg {
     /// `(ℓ_i, ℓ_i', ℓ_i'')` at actuated coordinate `q` (the [module](self)'s table).
     #[inline]
     pub fn distal(&self, q: f64) -> (Vec2, Vec2, Vec2, [f64; 3]) {
-        match self.kind {
-            LegKind::Rpr => (self.base, Vec2::zeros(), Vec2::zeros(), [q, 1.0, 0.0]),
+        let (d, d1) = match self.kind {
+            LegKind::Rpr => (self.base, Vec2::zeros()),
             LegKind::Rrr {
-                proximal_length: a,
-                distal_length: b,
+                proximal_length: a, ..
             } => {
                 let (s, c) = sin_cos(q);
                 let u = Vec2::new(c, s);
-                (self.base + a * u, a * perp(&u), -a * u, [b, 0.0, 0.0])
+                (self.base + a * u, a * perp(&u))
             }
             LegKind::Prr {
-                rail_direction: d,
-                distal_length: b,
-            } => (self.base + q * d, d, Vec2::zeros(), [b, 0.0, 0.0]),
+                rail_direction: d, ..
+            } => (self.base + q * d, d),
+        };
+        self.distal_from(q, d, d1)
+    }
+
+    /// [`Self::distal`] given `D_i` and `D_i'` (a [`LegPoint`]'s, no sine or cosine): `D_i''`
+    /// is `perp(D_i')` for an RRR leg (`D' = a perp(u)`, `D'' = −a u`), 0 otherwise.
+    #[inline]
+    pub(crate) fn distal_from(&self, q: f64, d: Vec2, d1: Vec2) -> (Vec2, Vec2, Vec2, [f64; 3]) {
+        match self.kind {
+            LegKind::Rpr => (d, d1, Vec2::zeros(), [q, 1.0, 0.0]),
+            LegKind::Rrr {
+                distal_length: b, ..
+            } => (d, d1, perp(&d1), [b, 0.0, 0.0]),
+            LegKind::Prr {
+                distal_length: b, ..
+            } => (d, d1, Vec2::zeros(), [b, 0.0, 0.0]),
         }
     }
 
@@ -514,6 +528,20 @@ impl Leg {
         mode: i8,
         min_length: f64,
     ) -> Result<LegPoint, KinematicsError> {
+        self.inverse_point_with::<true>(leg, c, r, mode, min_length)
+    }
+
+    /// [`Self::inverse_point`]; without `ANGLE` an RRR leg's [`LegPoint::actuated`] is left
+    /// `NaN` (its `atan2` skipped: the dynamics needs the elbow, not the angle's value).
+    #[inline(always)]
+    pub(crate) fn inverse_point_with<const ANGLE: bool>(
+        &self,
+        leg: usize,
+        c: &Vec2,
+        r: &Vec2,
+        mode: i8,
+        min_length: f64,
+    ) -> Result<LegPoint, KinematicsError> {
         if mode != 1 && mode != -1 {
             return Err(KinematicsError::InvalidSettings {
                 setting: "mode",
@@ -561,7 +589,7 @@ impl Leg {
                 let sin_beta = ((1.0 - cos_beta) * (1.0 + cos_beta)).sqrt();
                 let gh = g * (a * inv);
                 let u = cos_beta * gh - (m * sin_beta) * perp(&gh);
-                let theta = atan2(u.y, u.x);
+                let theta = if ANGLE { atan2(u.y, u.x) } else { f64::NAN };
                 Ok(point(
                     *c,
                     *r,

@@ -81,8 +81,6 @@ pub struct FamilyDynamics {
     pub bias: Vec3,
     /// `J(x) = ∂q/∂x`.
     pub jacobian: Mat3,
-    /// The actuated coordinates `q`.
-    pub actuated: Vec3,
     /// The actuated rates `q̇ = J ẋ`.
     pub actuated_rates: Vec3,
     /// The links' angular rates `ψ̇_i` (the direction of each leg's link `e_i = C_i − D_i`).
@@ -125,8 +123,9 @@ impl Mechanism {
     ) -> Result<FamilyDynamics, KinematicsError> {
         check_finite("velocity", velocity)?;
         check_finite("wrench", wrench)?;
-        let p = self.points(pose)?;
-        let (actuated, j) = super::jacobian_of(&p)?;
+        // The legs' points without the RRR angles' values (the elbows are what the bodies need).
+        let p = self.points_with::<false>(pose, self.legs.map(|l| l.working_mode))?;
+        let (_, j) = super::jacobian_of(&p)?;
         let sc = sin_cos(pose[2]);
         let pe = &self.inertia.platform;
         let g = self.inertia.gravity;
@@ -135,7 +134,6 @@ impl Mechanism {
             mass: Mat3::from_diagonal(&md),
             bias: -*wrench - Vec3::new(pe.mass * g.x, pe.mass * g.y, 0.0),
             jacobian: j,
-            actuated,
             actuated_rates: Vec3::zeros(),
             link_rates: Vec3::zeros(),
             kinetic_energy: 0.5 * velocity.dot(&md.component_mul(velocity)),

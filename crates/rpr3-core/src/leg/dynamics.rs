@@ -213,6 +213,12 @@ fn turning(b: Vec2, u: Vec2, c: f64, rate: f64) -> (Vec3, Vec3, Vec2) {
 /// [module](self)): `p` its point at the pose (the loop closed), `r = R(φ)·P_i` its arm, `j`
 /// its row `J_i` (finite: the leg not type-1 singular), `velocity` the platform's `ẋ`,
 /// `gravity` the plane's.
+///
+/// The bodies are summed in the leg's own coordinates first — its 2×2 mass matrix
+/// `L = Σ [S_q S_ψ]ᵀ M_b [S_q S_ψ]` and forces `n = L (κ_q, κ_ψ) + Σ [S_q S_ψ]ᵀ (M_b σ − F_b)`
+/// — and then mapped once, `M_i = Kᵀ L K`, `h_i = Kᵀ n` with `K = (J_i; Ψ_i)`: the same sums
+/// as the module's `Σ Gᵀ M_b G`, in fewer products.
+#[inline]
 pub(crate) fn leg_dynamics(
     leg: &Leg,
     inertia: &LegInertia,
@@ -225,7 +231,7 @@ pub(crate) fn leg_dynamics(
     let e = p.link;
     let inv_e2 = 1.0 / e.norm_squared();
     let ne = perp(&e);
-    let distal = leg.distal(p.actuated);
+    let distal = leg.distal_from(p.actuated, p.distal, p.distal_rate);
     let (d, d1, d2, _) = distal;
     let qd = j.dot(velocity);
     let (c, ed) = velocity_product_of(&e, r, &distal, velocity, qd);
@@ -287,39 +293,58 @@ pub(crate) fn leg_dynamics(
             },
         },
     };
-    let mut out = LegDynamics {
-        mass: Mat3::zeros(),
-        bias: Vec3::zeros(),
-        kinetic: 0.0,
-        potential: 0.0,
-        dissipation: 0.0,
-        rates: [qd, psid],
-    };
+    // The leg's own coordinates (q, ψ).
+    let (mut l00, mut l01, mut l11) = (0.0, 0.0, 0.0);
+    let (mut n0, mut n1) = (0.0, 0.0);
+    let mut potential = 0.0;
     for b in [proximal_body, distal_body] {
         let (m, i) = (b.link.mass, b.link.inertia);
-        let g = b.s_q * j.transpose() + b.s_psi * psi_row.transpose();
-        let beta = b.s_q * k_q + b.s_psi * k_psi + b.sigma;
         let md = Vec3::new(m, m, i);
-        let v = b.s_q * qd + b.s_psi * psid;
-        out.mass += g.transpose() * Mat3::from_diagonal(&md) * g;
-        out.bias += g.transpose()
-            * (md.component_mul(&beta) - Vec3::new(m * gravity.x, m * gravity.y, 0.0));
-        out.kinetic += 0.5 * v.dot(&md.component_mul(&v));
-        out.potential -= m * gravity.dot(&b.centre);
+        let (mq, mpsi) = (md.component_mul(&b.s_q), md.component_mul(&b.s_psi));
+        l00 += b.s_q.dot(&mq);
+        l01 += b.s_q.dot(&mpsi);
+        l11 += b.s_psi.dot(&mpsi);
+        let f = md.component_mul(&b.sigma) - Vec3::new(m * gravity.x, m * gravity.y, 0.0);
+        n0 += b.s_q.dot(&f);
+        n1 += b.s_psi.dot(&f);
+        potential -= m * gravity.dot(&b.centre);
     }
+    n0 += l00 * k_q + l01 * k_psi;
+    n1 += l01 * k_q + l11 * k_psi;
+    let mut bias_phi = 0.0;
+    let mut dissipation = 0.0;
     if inertia.has_damping() {
-        let passive = match leg.kind {
-            LegKind::Rrr { .. } => (psid - qd, psi_row - j),
-            _ => (psid, psi_row),
-        };
-        for (damping, (rate, row)) in [
-            (inertia.actuator_damping, (qd, *j)),
-            (inertia.passive_damping, passive),
-            (inertia.platform_damping, (phid - psid, Vec3::z() - psi_row)),
-        ] {
-            out.bias += (damping * rate) * row;
-            out.dissipation += damping * rate * rate;
+        let (ca, cp, cf) = (
+            inertia.actuator_damping,
+            inertia.passive_damping,
+            inertia.platform_damping,
+        );
+        n0 += ca * qd;
+        match leg.kind {
+            LegKind::Rrr { .. } => {
+                let omega = psid - qd;
+                n0 -= cp * omega;
+                n1 += cp * omega;
+                dissipation += cp * omega * omega;
+            }
+            _ => {
+                n1 += cp * psid;
+                dissipation += cp * psid * psid;
+            }
         }
+        let omega = phid - psid;
+        n1 -= cf * omega;
+        bias_phi = cf * omega;
+        dissipation += ca * qd * qd + cf * omega * omega;
     }
-    out
+    let jj = j * j.transpose();
+    let jp = j * psi_row.transpose();
+    LegDynamics {
+        mass: l00 * jj + l01 * (jp + jp.transpose()) + l11 * (psi_row * psi_row.transpose()),
+        bias: n0 * j + n1 * psi_row + Vec3::new(0.0, 0.0, bias_phi),
+        kinetic: 0.5 * (l00 * qd * qd + 2.0 * l01 * qd * psid + l11 * psid * psid),
+        potential,
+        dissipation,
+        rates: [qd, psid],
+    }
 }
