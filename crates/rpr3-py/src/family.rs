@@ -865,15 +865,14 @@ impl PyMechanism {
         iterations: u32,
         tolerance: f64,
     ) -> PyResult<String> {
-        self.inner
-            .to_mjcf(&MjcfSettings {
-                timestep,
-                impedance,
-                time_constant,
-                iterations,
-                tolerance,
-            })
-            .map_err(|e| value(e.to_string()))
+        crate::files::to_mjcf_with(
+            |s| self.inner.to_mjcf(s),
+            timestep,
+            impedance,
+            time_constant,
+            iterations,
+            tolerance,
+        )
     }
 
     /// MuJoCo's ``(qpos, qvel)``, each (9,), of the model of ``to_mjcf`` for the platform

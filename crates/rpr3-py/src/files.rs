@@ -17,6 +17,26 @@ use std::path::PathBuf;
 
 use crate::convert::Arr;
 
+/// The keyword arguments of ``to_mjcf`` (the Robot's and the Mechanism's: the same five, the
+/// defaults of [`MjcfSettings`]) as the core's settings for `export`; its error as ValueError.
+pub(crate) fn to_mjcf_with<E: std::fmt::Display>(
+    export: impl FnOnce(&MjcfSettings) -> Result<String, E>,
+    timestep: f64,
+    impedance: f64,
+    time_constant: f64,
+    iterations: u32,
+    tolerance: f64,
+) -> PyResult<String> {
+    export(&MjcfSettings {
+        timestep,
+        impedance,
+        time_constant,
+        iterations,
+        tolerance,
+    })
+    .map_err(|e| value(e.to_string()))
+}
+
 #[pymethods]
 impl PyRobot {
     /// Read a robot file (TOML: see the README's "Robot files"). Raises ``ValueError`` naming
@@ -69,15 +89,14 @@ impl PyRobot {
         iterations: u32,
         tolerance: f64,
     ) -> PyResult<String> {
-        self.inner
-            .to_mjcf(&MjcfSettings {
-                timestep,
-                impedance,
-                time_constant,
-                iterations,
-                tolerance,
-            })
-            .map_err(|e| value(e.to_string()))
+        to_mjcf_with(
+            |s| self.inner.to_mjcf(s),
+            timestep,
+            impedance,
+            time_constant,
+            iterations,
+            tolerance,
+        )
     }
 
     /// The first sample of ``reference`` over [0, ``duration``] s, every 10 ms (both ends
