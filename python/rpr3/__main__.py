@@ -10,7 +10,7 @@ Subcommands (each takes ``--robot FILE``, a robot file; default the reference de
   default the current folder).
 - ``--animate [gif|mp4]`` (``run``, ``demo``): also each run's animation of the mechanism, next
   to its picture (``rpr3.plot.animate``); the pictures are ``rpr3.plot.run``'s.
-- ``rpr3 run SCENARIO --live [--port 8765] [--speed 1.0]``: the run served to Foxglove as it
+- ``rpr3 run SCENARIO --live [--port PORT] [--speed S]``: the run served to Foxglove as it
   plays (``rpr3._cli_log``).
 - ``rpr3 log repair FILE``, ``rpr3 log info FILE``: a log cut short made whole; what a log holds.
 - ``rpr3 list``: the scenarios.
@@ -48,7 +48,7 @@ from typing import Any, cast
 import numpy as np
 
 import rpr3
-from rpr3 import _cli_log
+from rpr3 import _cli_log, _rpr3
 from rpr3._cli import common_options, load_design, load_robot, robot_label
 from rpr3._runfile import NO_SETTLING_NOTE, fmt_figure, summary_lines
 
@@ -56,49 +56,30 @@ from rpr3._runfile import NO_SETTLING_NOTE, fmt_figure, summary_lines
 COMMAND_MODULES: list[str] = ["rpr3._cli_design"]
 
 
-def report_poses(robot: rpr3.Robot) -> list[tuple[str, np.ndarray]]:
+def report_poses(robot: rpr3.Robot | rpr3.Mechanism) -> list[tuple[str, np.ndarray]]:
     """The poses of the report's tests on ``robot`` (relative to its home pose where the report's
-    are): a list of (label, pose (3,) [length, length, rad]). Raises nothing of its own.
+    are): a list of (label, pose (3,) [length, length, rad]), sampled from the core's report
+    references (``rpr3.Reference.report``). Raises nothing of its own.
     """
     x0, y0, _ = robot.home_pose
+
+    def at(name: str, t: float, centre: tuple[float, float] | None = None) -> np.ndarray:
+        return rpr3.Reference.report(name, robot, at=centre).sample(t)[0]
+
     out: list[tuple[str, np.ndarray]] = [("home x0", robot.home_pose)]
-    out.append(("CLIK/control test 1 x_d", np.array([70.0, 40.0, -math.pi / 6])))
+    out.append(("CLIK/control test 1 x_d", at("test1", 0.0)))
     for t in (3.0, 6.0, 12.0):
-        out.append(
-            (
-                f"CLIK test 2 x_d(t={t:g})",
-                np.array(
-                    [
-                        x0 + 10 * math.sin(t),
-                        y0 + 10 * (1 - math.cos(t)),
-                        0.5 * math.sin(math.pi * t / 24),
-                    ]
-                ),
-            )
-        )
-    for cx, cy, tag in ((x0, y0, "(x0, y0)"), (x0 + 20, y0 + 20, "(x0+20, y0+20)")):
+        out.append((f"CLIK test 2 x_d(t={t:g})", at("clik-test2", t)))
+    for centre, tag in (((x0, y0), "(x0, y0)"), ((x0 + 20, y0 + 20), "(x0+20, y0+20)")):
         for t in (2.0, 6.0):
-            out.append(
-                (
-                    f"CLIK test 3 {tag} t={t:g}",
-                    np.array([cx, cy, -1.2 * math.sin(math.pi * t / 12)]),
-                )
-            )
+            out.append((f"CLIK test 3 {tag} t={t:g}", at("clik-test3", t, centre)))
     for t in (2.5, 5.0):
-        T = 10.0
-        out.append(
-            (
-                f"control test 2 x_d(t={t:g})",
-                np.array(
-                    [
-                        x0 + 15 * math.sin(2 * math.pi * t / T),
-                        y0 + 7.5 * math.sin(4 * math.pi * t / T),
-                        0.3 * math.sin(2 * math.pi * t / T),
-                    ]
-                ),
-            )
-        )
+        out.append((f"control test 2 x_d(t={t:g})", at("control-test2", t)))
     return out
+
+
+# The core's scenario table (``rpr3._rpr3.scenario_table``), by name.
+_SCENARIOS = {s["name"]: s for s in _rpr3.scenario_table()}
 
 
 # The failures a step of ``rpr3 kinematics`` reports and goes on from.
@@ -261,8 +242,9 @@ def scenarios(robot: rpr3.Robot, steps: _Steps | None = None) -> None:
             ("clik-test3", f"{law}, (x0+20, y0+20)", {"law": law, "at": (x0 + 20, y0 + 20)})
         )
     for name in rpr3.scenarios():
-        if name.startswith("control"):
-            runs.append((name, "Kp=20, Kv=10", {}))
+        spec = _SCENARIOS[name]
+        if spec["kind"] != "clik":
+            runs.append((name, f"Kp={spec['kp']:g}, Kv={spec['kv']:g}", {}))
     for name, variant, kw in runs:
         try:
             r = rpr3.run_scenario(name, robot, **kw)
@@ -303,7 +285,7 @@ def _mass_matrix(robot: rpr3.Robot) -> None:
 
 
 def _forward_dynamics(robot: rpr3.Robot) -> None:
-    x = np.array([70.0, 40.0, -math.pi / 6])
+    x = rpr3.Reference.report("test1").sample(0.0)[0]
     v = np.array([1.0, -0.5, 0.1])
     tau = np.array([10.0, -5.0, 3.0])
     acc = {form: robot.forward_dynamics(x, v, tau, form) for form in ("minimal", "kkt", "quasi")}
@@ -364,7 +346,7 @@ def demo_runs(robot: rpr3.Robot) -> list[tuple[str, str, dict]]:
         for law in ("inverse", "transpose", "damped"):
             runs.append(("clik-test3", f"{law}-{tag}", {"law": law, "at": at}))
     for name in rpr3.scenarios():
-        if name.startswith("control"):
+        if _SCENARIOS[name]["kind"] != "clik":
             runs.append((name, "default", {}))
     return runs
 
@@ -456,19 +438,6 @@ def _fmt(v: object) -> str:
     return fmt_figure(v, 3)
 
 
-# The reference of each scenario: (Reference.report name, duration [s]).
-_SCENARIO_REFERENCES = {
-    "clik-test1": ("test1", 10.0),
-    "clik-test2": ("clik-test2", 20.0),
-    "clik-test3": ("clik-test3", 12.0),
-    "control-joint-test1": ("test1", 10.0),
-    "control-joint-test2": ("control-test2", 20.0),
-    "control-operational-test1": ("test1", 10.0),
-    "control-operational-test2": ("control-test2", 20.0),
-    "control-operational-test2-limited": ("control-test2", 20.0),
-}
-
-
 def why_not_applicable(name: str, kw: dict, robot: rpr3.Robot) -> str | None:
     """Why the report's scenario ``name`` (with overrides ``kw``) does not apply to ``robot``, as a
     sentence, or None when it does.
@@ -479,10 +448,10 @@ def why_not_applicable(name: str, kw: dict, robot: rpr3.Robot) -> str | None:
     absolute (70, 40, −π/6); the other references are relative to the design's home pose.
     Raises ValueError for an unknown scenario or a bad override.
     """
-    which, duration = _SCENARIO_REFERENCES[name]
-    duration = kw.get("duration", duration)
-    ref = rpr3.Reference.report(which, robot, at=kw.get("at"))
-    start = robot.home_pose if name.startswith("control") else None
+    spec = _SCENARIOS[name]
+    duration = kw.get("duration", spec["duration"])
+    ref = rpr3.Reference.report(spec["reference"], robot, at=kw.get("at"))
+    start = robot.home_pose if spec["kind"] != "clik" else None
     exit_ = robot.reference_stroke_exit(ref, duration, start)
     if exit_ is None:
         return None
@@ -1058,7 +1027,7 @@ def _member_pose_table(mech: rpr3.Mechanism, steps: _Steps) -> None:
     print(f"The report's test poses (x, y in length units, phi in rad; {units}):")
     print(header)
     print("-" * len(header))
-    for name, x in report_poses(mech):  # type: ignore[arg-type]
+    for name, x in report_poses(mech):
         start = f"{name:34s} {x[0]:8.3f} {x[1]:8.3f} {x[2]:8.4f} | "
         try:
             q = mech.inverse_kinematics(x)

@@ -3,9 +3,10 @@
 - ``rpr3 log repair FILE [--output OUT]``: rewrite a log cut short by a crash into a complete,
   indexed MCAP file (every finished chunk) that Foxglove opens and seeks.
 - ``rpr3 log info FILE``: what a log holds (steps, topics, events, whether it is whole).
-- ``rpr3 run SCENARIO --live [--port 8765] [--speed 1.0] [--wait S]``: the run served to
-  Foxglove ("Open connection → Foxglove WebSocket → ws://localhost:8765") with the topics and
-  schemas of its log, paced to wall time at ``speed``.
+- ``rpr3 run SCENARIO --live [--port PORT] [--speed S] [--wait S]``: the run served to
+  Foxglove ("Open connection → Foxglove WebSocket → ws://localhost:PORT") with the topics and
+  schemas of its log, paced to wall time at ``speed`` (the defaults: the core's,
+  ``rpr3._rpr3.defaults()``, shown by ``--help``).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import argparse
 import sys
 
 import rpr3
+from rpr3 import _rpr3
 
 
 def add_live_arguments(run: argparse.ArgumentParser) -> None:
@@ -22,16 +24,28 @@ def add_live_arguments(run: argparse.ArgumentParser) -> None:
     """
     g = run.add_argument_group("live view (Foxglove: Open connection → ws://localhost:PORT)")
     g.add_argument("--live", action="store_true", help="serve the run to Foxglove as it plays")
-    g.add_argument("--port", type=int, default=8765, help="WebSocket port (default 8765)")
-    g.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    d = _rpr3.defaults()
     g.add_argument(
-        "--speed", type=float, default=1.0, help="simulated seconds per second (default 1)"
+        "--port",
+        type=int,
+        default=d["live_port"],
+        help=f"WebSocket port (default {d['live_port']})",
+    )
+    g.add_argument(
+        "--host", default=d["live_host"], help=f"address to listen on (default {d['live_host']})"
+    )
+    g.add_argument(
+        "--speed",
+        type=float,
+        default=d["live_speed"],
+        help=f"simulated seconds per second (default {d['live_speed']:g})",
     )
     g.add_argument(
         "--wait",
         type=float,
-        default=60.0,
-        help="seconds to wait for Foxglove to connect before playing (default 60; 0: play at once)",
+        default=d["live_wait"],
+        help=f"seconds to wait for Foxglove to connect before playing (default {d['live_wait']:g}; "
+        "0: play at once)",
     )
 
 

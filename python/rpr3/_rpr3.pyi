@@ -1,7 +1,7 @@
 """Type stubs of rpr3's compiled core (``rpr3._rpr3``)."""
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Literal, TypedDict, final, overload
 
 import numpy as np
@@ -34,6 +34,7 @@ __all__ = [
     "PdGravity",
     "LimitedOperational",
     "scenarios",
+    "scenario_table",
     "run_scenario",
     "ScenarioResult",
     "Logger",
@@ -43,6 +44,9 @@ __all__ = [
     "RunFile",
     "load_run",
     "evaluate_designs",
+    "design_metrics",
+    "reference_family",
+    "defaults",
     "LiveServer",
     "serve_live",
     "repair_log",
@@ -1170,11 +1174,14 @@ class Reference:
         """
     @staticmethod
     def report(
-        name: str, robot: Robot | None = None, at: tuple[float, float] | None = None
+        name: str,
+        robot: Robot | Mechanism | None = None,
+        at: tuple[float, float] | None = None,
     ) -> Reference:
-        """The report's references on ``robot`` (default: the reference design): "test1" (constant
-        (70, 40, −π/6)), "clik-test2", "clik-test3" (at ``at`` (x, y) [length], default home),
-        "control-test2" (docs/model.md §6, §8). Raises ValueError for an unknown name.
+        """The report's references around the home pose of ``robot`` (an rpr3.Robot or an
+        rpr3.Mechanism; default: the reference design): "test1" (constant (70, 40, −π/6)),
+        "clik-test2", "clik-test3" (at ``at`` (x, y) [length], default home), "control-test2"
+        (docs/model.md §6, §8). Raises ValueError for an unknown name.
         """
     def sample(self, t: float) -> tuple[_F64, _F64, _F64]:
         """``(pose, velocity, acceleration)`` at time ``t`` [s], each (3,). Raises ValueError for a
@@ -1564,6 +1571,24 @@ def load_run(path: str | os.PathLike[str], robot: Robot | None = None) -> RunFil
 def scenarios() -> list[str]:
     """The names of the report's scenarios (a list of str). Raises nothing."""
 
+class _Scenario(TypedDict):
+    name: str
+    description: str
+    kind: Literal["clik", "joint", "operational"]
+    reference: Literal["test1", "clik-test2", "clik-test3", "control-test2"]
+    duration: float
+    gain: float | None
+    kp: float | None
+    kv: float | None
+    force_limit: float | None
+
+def scenario_table() -> list[_Scenario]:
+    """The core's table of the report's scenarios, in ``scenarios()``' order: a list of dicts
+    ``{"name", "description", "kind" ("clik" | "joint" | "operational"), "reference" (a name of
+    ``Reference.report``), "duration" [s], "gain" (CLIK's K = gain·I, or None), "kp", "kv" (the
+    controllers' gains, or None), "force_limit" (or None)}``. Raises nothing.
+    """
+
 def run_scenario(
     name: str,
     robot: Robot | None = None,
@@ -1757,6 +1782,40 @@ def read_log(path: str | os.PathLike[str]) -> LogData:
     """
 
 # --- design studies (rpr3.design) ---
+
+class _Metric(TypedDict):
+    name: str
+    unit: str
+    kind: Literal["real", "count", "flag"]
+    definition: str
+
+def design_metrics() -> list[_Metric]:
+    """The core's design metrics, in the columns' order: a list of dicts ``{"name", "unit",
+    "kind" ("real" | "count" | "flag"), "definition"}``. Raises nothing.
+    """
+
+def reference_family(params: Mapping[str, float]) -> Robot:
+    """The member of the core's reference family with ``params`` (a mapping of parameter name to
+    number; the missing ones at the reference design's values). Raises ValueError for an unknown
+    parameter, a value that is not a number, ``stroke_min >= stroke_max`` or an invalid design.
+    """
+
+class _Defaults(TypedDict):
+    design_orientations: tuple[float, ...]
+    design_grid_nodes: int
+    design_quantile: float
+    live_host: str
+    live_port: int
+    live_speed: float
+    live_wait: float
+
+def defaults() -> _Defaults:
+    """The core's defaults that the Python package shows in its own signatures and options, a
+    dict: ``design_orientations`` (tuple of float, rad), ``design_grid_nodes`` (int),
+    ``design_quantile`` (float) of ``rpr3.design.evaluate``; ``live_host`` (str), ``live_port``
+    (int), ``live_speed`` (float) of ``rpr3.LiveServer``; ``live_wait`` (float, s) of
+    ``LiveServer.wait_for_client``. Raises nothing.
+    """
 
 def evaluate_designs(
     robots: Sequence[Robot],

@@ -45,7 +45,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _progress
+from . import _progress, _rpr3
 from ._rpr3 import Robot, __version__, evaluate_designs
 
 __all__ = [
@@ -78,58 +78,17 @@ class Metric:
     definition: str
 
 
-#: The metric columns of every design table, in order.
+#: The metric columns of every design table, in order: the core's table
+#: (``rpr3._rpr3.design_metrics``).
 METRICS: dict[str, Metric] = {
-    "workspace_area": Metric(
-        "length²",
-        "mean over the orientations of the exact area of the constant-orientation workspace "
-        "(every leg within its stroke; boundary of circular arcs, Green's theorem)",
-    ),
-    "workspace_area_min": Metric("length²", "smallest of those areas over the orientations"),
-    "singularity_free_area": Metric(
-        "length²",
-        "mean over the orientations of the area of the largest connected part of the "
-        "workspace where det J_A keeps one sign: the exact workspace area times that part's "
-        "share of the workspace's nodes on a grid of grid_nodes² over its bounding box "
-        "enlarged by 5 % (so never more than workspace_area)",
-    ),
-    "conditioning_min": Metric(
-        "1",
-        "smallest inverse condition number σ_min/σ_max of the unit-free Jacobian "
-        "J_A·diag(1, 1, 1/ℓ) (ℓ the platform radius) over the grid nodes inside the strokes "
-        "(of the workspace grid, or of the task region), pooled over the orientations",
-    ),
-    "conditioning_mean": Metric("1", "mean of that conditioning over the same nodes"),
-    "conditioning_quantile": Metric(
-        "1",
-        "the `quantile` (default 0.05) of that conditioning over the same nodes, linear "
-        "between order statistics (numpy's default)",
-    ),
-    "region_coverage": Metric(
-        "1", "fraction of the task region's grid nodes inside the strokes (NaN without a region)"
-    ),
-    "assembly_modes": Metric(
-        "count", "real assembly modes at the leg lengths of the mode pose (default: home)"
-    ),
-    "cuspidal": Metric(
-        "bool",
-        "a non-singular assembly-mode change exists at those leg lengths within the strokes "
-        "(lattice search of the joint space, `cuspidal` nodes per axis); <NA> when not asked",
-    ),
-    "task_completed": Metric(
-        "bool", "the task ran its whole duration (False: it stopped, e.g. a leg left its stroke)"
-    ),
-    "task_peak_force": Metric("force", "largest |τ_i| over the task's samples and legs"),
-    "task_rms_force": Metric("force", "root mean square of τ_i over the task's samples and legs"),
-    "task_peak_error": Metric(
-        "length", "largest tracking error ‖(x̃, ỹ, ℓ·φ̃)‖ over the task (ℓ the platform radius)"
-    ),
-    "task_rms_error": Metric("length", "root mean square of the tracking error over the task"),
-    "task_final_error": Metric("length", "tracking error at the task's last sample"),
+    m["name"]: Metric(m["unit"], m["definition"]) for m in _rpr3.design_metrics()
 }
 
-_INT_COLUMNS = ("assembly_modes",)
-_BOOL_COLUMNS = ("cuspidal", "task_completed")
+_INT_COLUMNS = tuple(m["name"] for m in _rpr3.design_metrics() if m["kind"] == "count")
+_BOOL_COLUMNS = tuple(m["name"] for m in _rpr3.design_metrics() if m["kind"] == "flag")
+
+# The core's defaults of the metric settings (``rpr3._rpr3.defaults``), in evaluate's signature.
+_DEFAULTS = _rpr3.defaults()
 
 
 # --------------------------------------------------------------------------------------
@@ -163,13 +122,12 @@ class Task:
     """A controller tracking a reference on each design, at 1 kHz with a zero-order hold
     against the minimal-form plant (RK4), from rest.
 
-    Either ``scenario``, one of the report's controller scenarios (``control-joint-test1``,
-    ``control-joint-test2``, ``control-operational-test1``, ``control-operational-test2``,
-    ``control-operational-test2-limited``), run around each design's home pose; or
+    Either ``scenario``, one of the report's controller scenarios (the ``control-*`` names of
+    :func:`rpr3.scenarios`), run around each design's home pose; or
     ``reference = (t, poses)``, samples (N,) s and (N, 3) of a motion interpolated by a cubic
     spline, tracked by ``controller`` (``"joint"`` or ``"operational"``) from its first pose,
     for ``duration`` s (required). ``dt`` (s), ``kp``, ``kv`` (gains ``kp·I``, ``kv·I``,
-    default 20 and 10) and ``force_limit`` (the QP-limited operational controller) override the
+    default the controller scenarios' gains) and ``force_limit`` (the QP-limited operational controller) override the
     defaults."""
 
     scenario: str | None = None
@@ -294,48 +252,15 @@ REFERENCE_BOUNDS: dict[str, tuple[float, float]] = {
 
 
 def reference_family(params: Mapping[str, float]) -> Robot:
-    """The reference family: the report's layout (equilateral base of side ``base_side``,
-    equilateral platform of side ``platform_side``, origin at its centroid) with strokes
-    ``stroke_min … stroke_max`` on every leg, each leg a cylinder of length
-    ``stroke_max − stroke_min`` and a piston of length ``stroke_min`` (the reference's
-    proportions: 60 and 30 for 30…90). Optional parameters: ``platform_mass``,
-    ``platform_inertia``, ``cylinder_mass``, ``piston_mass``. Missing ones take the reference
-    values (100, 10, 30, 90, 3, 25, 2, 1). Raises ``ValueError`` for an invalid design (e.g.
+    """The reference family (the core's ``design::ReferenceFamily``): the report's layout
+    (equilateral base of side ``base_side``, equilateral platform of side ``platform_side``,
+    origin at its centroid) with strokes ``stroke_min … stroke_max`` on every leg, each leg a
+    cylinder of length ``stroke_max − stroke_min`` and a piston of length ``stroke_min`` (the
+    reference's proportions). Optional parameters: ``platform_mass``, ``platform_inertia``,
+    ``cylinder_mass``, ``piston_mass``. Missing ones take the reference design's values
+    (``rpr3.Robot.reference()``). Raises ``ValueError`` for an invalid design (e.g.
     ``stroke_min ≥ stroke_max``) or an unknown parameter."""
-    known = {
-        "base_side",
-        "platform_side",
-        "stroke_min",
-        "stroke_max",
-        "platform_mass",
-        "platform_inertia",
-        "cylinder_mass",
-        "piston_mass",
-    }
-    unknown = set(params) - known
-    if unknown:
-        raise ValueError(f"unknown parameters {sorted(unknown)}; known: {sorted(known)}")
-    big = float(params.get("base_side", 100.0))
-    small = float(params.get("platform_side", 10.0))
-    smin = float(params.get("stroke_min", 30.0))
-    smax = float(params.get("stroke_max", 90.0))
-    if not smin < smax:
-        raise ValueError(f"stroke_min must be < stroke_max, got {smin} and {smax}")
-    s3 = math.sqrt(3.0)
-    base = [[0.0, 0.0], [big, 0.0], [big / 2, big * s3 / 2]]
-    platform = [[0.0, -small / s3], [small / 2, small / (2 * s3)], [-small / 2, small / (2 * s3)]]
-    kw: dict[str, Any] = {}
-    for k in ("platform_mass", "platform_inertia", "cylinder_mass", "piston_mass"):
-        if k in params:
-            kw[k] = float(params[k])
-    return Robot(
-        base,
-        platform,
-        stroke=(smin, smax),
-        cylinder_length=smax - smin,
-        piston_length=smin,
-        **kw,
-    )
+    return _rpr3.reference_family(params)
 
 
 # --------------------------------------------------------------------------------------
@@ -510,9 +435,9 @@ def evaluate(
     robots: Sequence[Robot],
     *,
     models: Sequence[Robot] | None = None,
-    orientations: Sequence[float] = (0.0,),
-    grid_nodes: int = 41,
-    quantile: float = 0.05,
+    orientations: Sequence[float] = _DEFAULTS["design_orientations"],
+    grid_nodes: int = _DEFAULTS["design_grid_nodes"],
+    quantile: float = _DEFAULTS["design_quantile"],
     region: Sequence[float] | None = None,
     mode_pose: Sequence[float] | None = None,
     cuspidal: int | None = None,

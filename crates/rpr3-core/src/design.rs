@@ -25,7 +25,10 @@ use crate::error::KinematicsError;
 use crate::math::{Mat3, Pose, Vec3};
 use crate::modes::ModeChangeSettings;
 use crate::reference::{Reference, Sampled};
-use crate::robot::Robot;
+use crate::robot::{
+    LegParameters, PlatformParameters, REFERENCE_BASE_SIDE, REFERENCE_PLATFORM_SIDE, Robot,
+    RobotDescription, Stroke,
+};
 use crate::scenario::{SCENARIOS, ScenarioOptions, run_scenario};
 use crate::simulate::{ForceSampling, SimulationSettings, simulate};
 use crate::singularity::LocusGrid;
@@ -211,6 +214,279 @@ pub struct DesignMetrics {
     pub cuspidal: Option<bool>,
     /// The task's metrics (`None` without a task).
     pub task: Option<TaskMetrics>,
+}
+
+/// How a metric's values read ([`DesignMetrics::values`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MetricKind {
+    /// A real number (`NaN`: not asked for or undefined).
+    Real,
+    /// A whole count (never `NaN`).
+    Count,
+    /// A yes/no answer as 1.0 / 0.0 (`NaN`: not asked for).
+    Flag,
+}
+
+impl MetricKind {
+    /// `"real"`, `"count"` or `"flag"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Real => "real",
+            Self::Count => "count",
+            Self::Flag => "flag",
+        }
+    }
+}
+
+/// One design metric: its column name, unit and definition.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Metric {
+    /// The column name (a field of [`DesignMetrics`] or, `task_*`, of [`TaskMetrics`]).
+    pub name: &'static str,
+    /// The unit (`length²`, `length`, `force`, `1`, `count`, `bool`).
+    pub unit: &'static str,
+    /// How its values read.
+    pub kind: MetricKind,
+    /// What it is.
+    pub definition: &'static str,
+}
+
+/// The metric columns of every design table, in order: the one table of their names, units
+/// and definitions ([`DesignMetrics::values`] gives a design's values in this order).
+///
+/// ```
+/// use rpr3_core::design::METRICS;
+/// assert_eq!(METRICS[0].name, "workspace_area");
+/// assert_eq!(METRICS.iter().filter(|m| m.name.starts_with("task_")).count(), 6);
+/// ```
+pub const METRICS: [Metric; 15] = [
+    Metric {
+        name: "workspace_area",
+        unit: "length²",
+        kind: MetricKind::Real,
+        definition: "mean over the orientations of the exact area of the constant-orientation workspace (every leg within its stroke; boundary of circular arcs, Green's theorem)",
+    },
+    Metric {
+        name: "workspace_area_min",
+        unit: "length²",
+        kind: MetricKind::Real,
+        definition: "smallest of those areas over the orientations",
+    },
+    Metric {
+        name: "singularity_free_area",
+        unit: "length²",
+        kind: MetricKind::Real,
+        definition: "mean over the orientations of the area of the largest connected part of the workspace where det J_A keeps one sign: the exact workspace area times that part's share of the workspace's nodes on a grid of grid_nodes² over its bounding box enlarged by 5 % (so never more than workspace_area)",
+    },
+    Metric {
+        name: "conditioning_min",
+        unit: "1",
+        kind: MetricKind::Real,
+        definition: "smallest inverse condition number σ_min/σ_max of the unit-free Jacobian J_A·diag(1, 1, 1/ℓ) (ℓ the platform radius) over the grid nodes inside the strokes (of the workspace grid, or of the task region), pooled over the orientations",
+    },
+    Metric {
+        name: "conditioning_mean",
+        unit: "1",
+        kind: MetricKind::Real,
+        definition: "mean of that conditioning over the same nodes",
+    },
+    Metric {
+        name: "conditioning_quantile",
+        unit: "1",
+        kind: MetricKind::Real,
+        definition: "the `quantile` (default 0.05) of that conditioning over the same nodes, linear between order statistics (numpy's default)",
+    },
+    Metric {
+        name: "region_coverage",
+        unit: "1",
+        kind: MetricKind::Real,
+        definition: "fraction of the task region's grid nodes inside the strokes (NaN without a region)",
+    },
+    Metric {
+        name: "assembly_modes",
+        unit: "count",
+        kind: MetricKind::Count,
+        definition: "real assembly modes at the leg lengths of the mode pose (default: home)",
+    },
+    Metric {
+        name: "cuspidal",
+        unit: "bool",
+        kind: MetricKind::Flag,
+        definition: "a non-singular assembly-mode change exists at those leg lengths within the strokes (lattice search of the joint space, `cuspidal` nodes per axis); <NA> when not asked",
+    },
+    Metric {
+        name: "task_completed",
+        unit: "bool",
+        kind: MetricKind::Flag,
+        definition: "the task ran its whole duration (False: it stopped, e.g. a leg left its stroke)",
+    },
+    Metric {
+        name: "task_peak_force",
+        unit: "force",
+        kind: MetricKind::Real,
+        definition: "largest |τ_i| over the task's samples and legs",
+    },
+    Metric {
+        name: "task_rms_force",
+        unit: "force",
+        kind: MetricKind::Real,
+        definition: "root mean square of τ_i over the task's samples and legs",
+    },
+    Metric {
+        name: "task_peak_error",
+        unit: "length",
+        kind: MetricKind::Real,
+        definition: "largest tracking error ‖(x̃, ỹ, ℓ·φ̃)‖ over the task (ℓ the platform radius)",
+    },
+    Metric {
+        name: "task_rms_error",
+        unit: "length",
+        kind: MetricKind::Real,
+        definition: "root mean square of the tracking error over the task",
+    },
+    Metric {
+        name: "task_final_error",
+        unit: "length",
+        kind: MetricKind::Real,
+        definition: "tracking error at the task's last sample",
+    },
+];
+
+impl DesignMetrics {
+    /// The values in [`METRICS`]' order: a count as a float, a flag as 1.0 / 0.0, `NaN` where
+    /// a metric was not asked for (no task, no cuspidal test).
+    pub fn values(&self) -> [f64; METRICS.len()] {
+        let flag = |b: Option<bool>| b.map_or(f64::NAN, |b| if b { 1.0 } else { 0.0 });
+        let task = |f: fn(&TaskMetrics) -> f64| self.task.as_ref().map_or(f64::NAN, f);
+        [
+            self.workspace_area,
+            self.workspace_area_min,
+            self.singularity_free_area,
+            self.conditioning_min,
+            self.conditioning_mean,
+            self.conditioning_quantile,
+            self.region_coverage,
+            self.assembly_modes as f64,
+            flag(self.cuspidal),
+            flag(self.task.map(|t| t.completed)),
+            task(|t| t.peak_force),
+            task(|t| t.rms_force),
+            task(|t| t.peak_error),
+            task(|t| t.rms_error),
+            task(|t| t.final_error),
+        ]
+    }
+}
+
+/// The reference family of designs: the report's layout
+/// ([`RobotDescription::equilateral`]: equilateral base of side `base_side`, equilateral
+/// platform of side `platform_side`, origin at its centroid) with strokes `stroke_min …
+/// stroke_max` on every leg, each leg a cylinder of length `stroke_max − stroke_min` and a
+/// piston of length `stroke_min` (the reference's proportions: 60 and 30 for 30…90). The
+/// default is the reference design ([`Robot::reference`]).
+///
+/// ```
+/// use rpr3_core::design::ReferenceFamily;
+/// let f = ReferenceFamily::default();
+/// assert_eq!((f.base_side, f.platform_side, f.stroke_min, f.stroke_max), (100.0, 10.0, 30.0, 90.0));
+/// assert_eq!((f.platform_mass, f.platform_inertia, f.cylinder_mass, f.piston_mass), (3.0, 25.0, 2.0, 1.0));
+/// assert_eq!(f.description().unwrap(), rpr3_core::RobotDescription::reference());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceFamily {
+    /// Side of the base triangle (length).
+    pub base_side: f64,
+    /// Side of the platform triangle (length).
+    pub platform_side: f64,
+    /// Shortest leg length (length).
+    pub stroke_min: f64,
+    /// Longest leg length (length).
+    pub stroke_max: f64,
+    /// Platform mass.
+    pub platform_mass: f64,
+    /// Platform inertia about its centroid.
+    pub platform_inertia: f64,
+    /// Each leg's cylinder mass.
+    pub cylinder_mass: f64,
+    /// Each leg's piston mass.
+    pub piston_mass: f64,
+}
+
+impl Default for ReferenceFamily {
+    fn default() -> Self {
+        let (leg, platform, stroke) = (
+            LegParameters::default(),
+            PlatformParameters::default(),
+            Stroke::default(),
+        );
+        Self {
+            base_side: REFERENCE_BASE_SIDE,
+            platform_side: REFERENCE_PLATFORM_SIDE,
+            stroke_min: stroke.min,
+            stroke_max: stroke.max,
+            platform_mass: platform.mass,
+            platform_inertia: platform.inertia,
+            cylinder_mass: leg.cylinder_mass,
+            piston_mass: leg.piston_mass,
+        }
+    }
+}
+
+impl ReferenceFamily {
+    /// The parameters' names, in the fields' order.
+    pub const PARAMETERS: [&str; 8] = [
+        "base_side",
+        "platform_side",
+        "stroke_min",
+        "stroke_max",
+        "platform_mass",
+        "platform_inertia",
+        "cylinder_mass",
+        "piston_mass",
+    ];
+
+    /// The parameter `name` (one of [`Self::PARAMETERS`]), or `None`.
+    pub fn parameter_mut(&mut self, name: &str) -> Option<&mut f64> {
+        Some(match name {
+            "base_side" => &mut self.base_side,
+            "platform_side" => &mut self.platform_side,
+            "stroke_min" => &mut self.stroke_min,
+            "stroke_max" => &mut self.stroke_max,
+            "platform_mass" => &mut self.platform_mass,
+            "platform_inertia" => &mut self.platform_inertia,
+            "cylinder_mass" => &mut self.cylinder_mass,
+            "piston_mass" => &mut self.piston_mass,
+            _ => return None,
+        })
+    }
+
+    /// The member's description (validated by [`Robot::new`]). Errs when `stroke_min` is not
+    /// below `stroke_max`.
+    pub fn description(&self) -> Result<RobotDescription, DesignError> {
+        let (smin, smax) = (self.stroke_min, self.stroke_max);
+        if !(smin < smax) {
+            return Err(bad(
+                "stroke_min",
+                format!("must be < stroke_max, got {smin:?} and {smax:?}"),
+            ));
+        }
+        let mut d = RobotDescription::equilateral(self.base_side, self.platform_side);
+        d.strokes = [Stroke {
+            min: smin,
+            max: smax,
+        }; 3];
+        d.legs = [LegParameters {
+            cylinder_length: smax - smin,
+            cylinder_mass: self.cylinder_mass,
+            piston_length: smin,
+            piston_mass: self.piston_mass,
+        }; 3];
+        d.platform_inertia = PlatformParameters {
+            mass: self.platform_mass,
+            inertia: self.platform_inertia,
+        };
+        Ok(d)
+    }
 }
 
 fn bad(setting: &'static str, reason: String) -> DesignError {

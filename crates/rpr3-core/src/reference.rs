@@ -491,6 +491,102 @@ pub mod report {
     use super::*;
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI};
 
+    /// The report's reference motions by name: the one table that [`crate::scenario`], the
+    /// bindings' `Reference.report` and the command line read.
+    ///
+    /// ```
+    /// use rpr3_core::reference::{Reference, report::ReportReference};
+    /// let names: Vec<&str> = ReportReference::ALL.iter().map(|r| r.name()).collect();
+    /// assert_eq!(names, ["test1", "clik-test2", "clik-test3", "control-test2"]);
+    /// let home = rpr3_core::Robot::reference().home_pose();
+    /// let m = ReportReference::from_name("test1").unwrap().motion(&home, None);
+    /// assert_eq!(m.sample(3.0).pose[0], 70.0);
+    /// ```
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum ReportReference {
+        /// [`test1`].
+        Test1,
+        /// [`clik_test2`].
+        ClikTest2,
+        /// [`clik_test3`].
+        ClikTest3,
+        /// [`control_test2`].
+        ControlTest2,
+    }
+
+    /// A report reference built: a constant or a sum of sinusoids.
+    #[derive(Debug, Clone, PartialEq)]
+    pub enum ReportMotion {
+        /// Test 1's constant pose.
+        Constant(Constant),
+        /// The sinusoidal references.
+        Sinusoids(Sinusoids),
+    }
+
+    impl Reference for ReportMotion {
+        fn sample(&self, t: f64) -> RefSample {
+            match self {
+                Self::Constant(c) => c.sample(t),
+                Self::Sinusoids(s) => s.sample(t),
+            }
+        }
+    }
+
+    impl ReportReference {
+        /// Every report reference, in the report's order.
+        pub const ALL: [Self; 4] = [
+            Self::Test1,
+            Self::ClikTest2,
+            Self::ClikTest3,
+            Self::ControlTest2,
+        ];
+
+        /// The name (`"test1"`, `"clik-test2"`, `"clik-test3"`, `"control-test2"`).
+        pub fn name(self) -> &'static str {
+            match self {
+                Self::Test1 => "test1",
+                Self::ClikTest2 => "clik-test2",
+                Self::ClikTest3 => "clik-test3",
+                Self::ControlTest2 => "control-test2",
+            }
+        }
+
+        /// The motion in words (docs/model.md §6, §8).
+        pub fn description(self) -> &'static str {
+            match self {
+                Self::Test1 => "the constant (70, 40, -pi/6)",
+                Self::ClikTest2 => {
+                    "x0 + (10 sin t, 10 (1 - cos t), 0), phi_d = 0.5 sin(pi t / 24), around the home pose x0"
+                }
+                Self::ClikTest3 => {
+                    "position fixed at (x, y) (default home), phi_d = -1.2 sin(pi t / 12)"
+                }
+                Self::ControlTest2 => {
+                    "x0 + (15 sin(2 pi t / T), 7.5 sin(4 pi t / T), 0), phi_d = 0.3 sin(2 pi t / T), T = 10 s"
+                }
+            }
+        }
+
+        /// The reference named `name`, or `None`.
+        pub fn from_name(name: &str) -> Option<Self> {
+            Self::ALL.into_iter().find(|r| r.name() == name)
+        }
+
+        /// The motion around the home pose `home` (`at`: clik-test3's `(x, y)`, default the
+        /// home position; the other references ignore it).
+        pub fn motion(self, home: &Pose, at: Option<(f64, f64)>) -> ReportMotion {
+            match self {
+                Self::Test1 => ReportMotion::Constant(test1()),
+                Self::ClikTest2 => ReportMotion::Sinusoids(clik_test2(home)),
+                Self::ClikTest3 => {
+                    let (x, y) = at.unwrap_or((home[0], home[1]));
+                    ReportMotion::Sinusoids(clik_test3(x, y))
+                }
+                Self::ControlTest2 => ReportMotion::Sinusoids(control_test2(home)),
+            }
+        }
+    }
+
     /// CLIK and control test 1: the constant `(70, 40, −π/6)`.
     pub fn test1() -> Constant {
         Constant(Pose::new(70.0, 40.0, -FRAC_PI_6))

@@ -21,24 +21,193 @@ use crate::control::{
     OperationalComputedTorque, PdGravity,
 };
 use crate::math::{Mat3, Pose, Vec3};
-use crate::reference::{Reference, report};
+use crate::reference::Reference;
+use crate::reference::report::ReportReference;
 use crate::robot::Robot;
 use crate::simulate::{
     ForceError, ForceSampling, SimulationFailure, SimulationSettings, Trajectory, simulate,
 };
 use crate::verdict::Verdict;
 
-/// The scenario names.
-pub const SCENARIOS: [&str; 8] = [
-    "clik-test1",
-    "clik-test2",
-    "clik-test3",
-    "control-joint-test1",
-    "control-joint-test2",
-    "control-operational-test1",
-    "control-operational-test2",
-    "control-operational-test2-limited",
-];
+/// What a scenario runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScenarioKind {
+    /// Closed-loop inverse kinematics ([`clik`]), no dynamics.
+    Clik,
+    /// Joint-space computed torque against the simulated plant.
+    JointControl,
+    /// Operational-space computed torque against the simulated plant (QP-limited when the
+    /// scenario or the options give a force limit).
+    OperationalControl,
+}
+
+impl ScenarioKind {
+    /// `"clik"`, `"joint"` or `"operational"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Clik => "clik",
+            Self::JointControl => "joint",
+            Self::OperationalControl => "operational",
+        }
+    }
+}
+
+/// One of the report's scenarios: what it runs, on which reference, for how long, with which
+/// defaults ([`ScenarioOptions`] overrides them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scenario {
+    /// The name [`run_scenario`] takes.
+    pub name: &'static str,
+    /// What it is, in words.
+    pub description: &'static str,
+    /// What it runs.
+    pub kind: ScenarioKind,
+    /// The report's reference it follows (around the design's home pose).
+    pub reference: ReportReference,
+    /// Duration (s).
+    pub duration: f64,
+    /// CLIK gain `K = gain·I` (CLIK scenarios; `None` for the controllers).
+    pub gain: Option<f64>,
+    /// `K_p = kp·I` (controllers; `None` for CLIK).
+    pub kp: Option<f64>,
+    /// `K_v = kv·I` (controllers; `None` for CLIK).
+    pub kv: Option<f64>,
+    /// Symmetric actuator force limit of the QP (the limited scenario; `None`: unlimited).
+    pub force_limit: Option<f64>,
+}
+
+const fn clik_scenario(
+    name: &'static str,
+    description: &'static str,
+    reference: ReportReference,
+    duration: f64,
+    gain: f64,
+) -> Scenario {
+    Scenario {
+        name,
+        description,
+        kind: ScenarioKind::Clik,
+        reference,
+        duration,
+        gain: Some(gain),
+        kp: None,
+        kv: None,
+        force_limit: None,
+    }
+}
+
+const fn control_scenario(
+    name: &'static str,
+    description: &'static str,
+    kind: ScenarioKind,
+    reference: ReportReference,
+    duration: f64,
+    force_limit: Option<f64>,
+) -> Scenario {
+    Scenario {
+        name,
+        description,
+        kind,
+        reference,
+        duration,
+        gain: None,
+        kp: Some(20.0),
+        kv: Some(10.0),
+        force_limit,
+    }
+}
+
+/// The report's scenarios: the one table of their names, references, durations and gains.
+///
+/// ```
+/// use rpr3_core::scenario::{SCENARIO_TABLE, SCENARIOS};
+/// assert_eq!(SCENARIO_TABLE.len(), SCENARIOS.len());
+/// assert_eq!(SCENARIO_TABLE[0].duration, 10.0);
+/// assert_eq!(SCENARIO_TABLE[7].force_limit, Some(100.0));
+/// ```
+pub const SCENARIO_TABLE: [Scenario; 8] = {
+    use ReportReference::{ClikTest2, ClikTest3, ControlTest2, Test1};
+    use ScenarioKind::{JointControl, OperationalControl};
+    [
+        clik_scenario(
+            "clik-test1",
+            "CLIK to the constant (70, 40, -pi/6), K = I, k = 1, 10 s",
+            Test1,
+            10.0,
+            1.0,
+        ),
+        clik_scenario(
+            "clik-test2",
+            "CLIK along the test-2 track around home, K = I, 20 s",
+            ClikTest2,
+            20.0,
+            1.0,
+        ),
+        clik_scenario(
+            "clik-test3",
+            "CLIK with phi_d = -1.2 sin(pi t / 12) at (x0, y0) (override at), K = 20 I, 12 s",
+            ClikTest3,
+            12.0,
+            20.0,
+        ),
+        control_scenario(
+            "control-joint-test1",
+            "joint-space computed torque to test 1's pose, from rest at home, 10 s",
+            JointControl,
+            Test1,
+            10.0,
+            None,
+        ),
+        control_scenario(
+            "control-joint-test2",
+            "joint-space computed torque along docs/model.md §8's track, 20 s",
+            JointControl,
+            ControlTest2,
+            20.0,
+            None,
+        ),
+        control_scenario(
+            "control-operational-test1",
+            "operational-space computed torque, test 1, 10 s",
+            OperationalControl,
+            Test1,
+            10.0,
+            None,
+        ),
+        control_scenario(
+            "control-operational-test2",
+            "operational-space computed torque, test 2, 20 s",
+            OperationalControl,
+            ControlTest2,
+            20.0,
+            None,
+        ),
+        control_scenario(
+            "control-operational-test2-limited",
+            "test 2 with the QP force limits (±100)",
+            OperationalControl,
+            ControlTest2,
+            20.0,
+            Some(100.0),
+        ),
+    ]
+};
+
+/// The scenario names, in [`SCENARIO_TABLE`]'s order.
+pub const SCENARIOS: [&str; SCENARIO_TABLE.len()] = {
+    let mut names = [""; SCENARIO_TABLE.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = SCENARIO_TABLE[i].name;
+        i += 1;
+    }
+    names
+};
+
+/// The scenario named `name`, or `None`.
+pub fn scenario(name: &str) -> Option<&'static Scenario> {
+    SCENARIO_TABLE.iter().find(|s| s.name == name)
+}
 
 /// Overrides of a scenario's defaults (`None`: the scenario's default).
 #[derive(Debug, Clone, Default)]
@@ -188,9 +357,12 @@ fn summarise(robot: &Robot, r: &mut ScenarioResult) {
 /// `kp`, `kv`, `dt`, `duration`, `force_limit` (the operational-space scenarios only), `model`
 /// and `tolerance`. The error names the first override that does not apply.
 pub fn check_applicable(name: &str, o: &ScenarioOptions) -> Result<(), ScenarioError> {
-    let clik = name.starts_with("clik-");
+    let Some(spec) = scenario(name) else {
+        return Ok(());
+    };
+    let clik = spec.kind == ScenarioKind::Clik;
     let damped = o.law == Some(ClikLaw::Damped);
-    let operational = name.starts_with("control-operational");
+    let operational = spec.kind == ScenarioKind::OperationalControl;
     // (the option, whether it is given, what it is, whether it applies to `name`)
     let given: [(&str, bool, &str, bool); 9] = [
         ("law", o.law.is_some(), "a CLIK law", clik),
@@ -205,7 +377,7 @@ pub fn check_applicable(name: &str, o: &ScenarioOptions) -> Result<(), ScenarioE
             "at",
             o.at.is_some(),
             "clik-test3's centre",
-            name == "clik-test3",
+            spec.reference == ReportReference::ClikTest3,
         ),
         (
             "damping",
@@ -228,9 +400,6 @@ pub fn check_applicable(name: &str, o: &ScenarioOptions) -> Result<(), ScenarioE
             !clik,
         ),
     ];
-    if !SCENARIOS.contains(&name) {
-        return Ok(());
-    }
     for (key, set, what, applies) in given {
         if !set || applies {
             continue;
@@ -297,78 +466,61 @@ pub fn run_scenario(
         }
     }
     check_applicable(name, o)?;
-    let x0 = robot.home_pose();
-    match name {
-        "clik-test1" | "clik-test2" | "clik-test3" => {
-            let (reference, gain, duration): (Box<dyn Reference>, f64, f64) = match name {
-                "clik-test1" => (Box::new(report::test1()), 1.0, 10.0),
-                "clik-test2" => (Box::new(report::clik_test2(&x0)), 1.0, 20.0),
-                _ => {
-                    let (x, y) = o.at.unwrap_or((x0[0], x0[1]));
-                    (Box::new(report::clik_test3(x, y)), 20.0, 12.0)
-                }
-            };
-            let settings = ClikSettings {
-                law: o.law.unwrap_or(ClikLaw::Inverse),
-                gain: Mat3::identity() * o.gain.unwrap_or(gain),
-                damping: o.damping.unwrap_or(1.0),
-                dt: o.dt.unwrap_or(1e-3),
-                duration: o.duration.unwrap_or(duration),
-                integrator: o.method.unwrap_or(ClikIntegrator::Euler),
-                ..Default::default()
-            };
-            let run = clik(robot, reference.as_ref(), &settings)
-                .map_err(|e| ScenarioError(e.to_string()))?;
-            Ok(clik_result(name, robot, run).judged(robot, o.tolerance))
-        }
-        n if n.starts_with("control-") && SCENARIOS.contains(&n) => {
-            let test2 = n.contains("test2");
-            let model = o.model.clone().unwrap_or_else(|| robot.clone());
-            let gains = Gains {
-                kp: Mat3::identity() * o.kp.unwrap_or(20.0),
-                kv: Mat3::identity() * o.kv.unwrap_or(10.0),
-            };
-            let reference: Box<dyn Reference> = if test2 {
-                Box::new(report::control_test2(&x0))
-            } else {
-                Box::new(report::test1())
-            };
-            let settings = SimulationSettings {
-                dt: o.dt.unwrap_or(1e-3),
-                duration: o.duration.unwrap_or(if test2 { 20.0 } else { 10.0 }),
-                force_sampling: ForceSampling::ZeroOrderHold,
-                ..Default::default()
-            };
-            let limit = o.force_limit.or(n.ends_with("-limited").then_some(100.0));
-            let controller = if n.contains("joint") {
-                Controller::Joint(JointComputedTorque {
-                    model,
-                    reference: &reference,
-                    gains,
-                })
-            } else {
-                let inner = OperationalComputedTorque {
-                    model,
-                    reference: &reference,
-                    gains,
-                };
-                match limit {
-                    Some(l) => Controller::Limited(LimitedOperational::new(
-                        inner,
-                        ForceLimits::symmetric(l),
-                    )),
-                    None => Controller::Operational(inner),
-                }
-            };
-            let (sim, limits) =
-                simulate_controller(robot, &x0, &Vec3::zeros(), controller, &settings);
-            Ok(controller_result(name, robot, &reference, sim, limits).judged(robot, o.tolerance))
-        }
-        other => Err(ScenarioError(format!(
-            "unknown scenario {other:?}; known: {}",
+    let Some(spec) = scenario(name) else {
+        return Err(ScenarioError(format!(
+            "unknown scenario {name:?}; known: {}",
             SCENARIOS.join(", ")
-        ))),
+        )));
+    };
+    let x0 = robot.home_pose();
+    let reference = spec.reference.motion(&x0, o.at);
+    let duration = o.duration.unwrap_or(spec.duration);
+    let or = |v: Option<f64>, default: Option<f64>| v.or(default).unwrap_or_default();
+    if spec.kind == ScenarioKind::Clik {
+        let settings = ClikSettings {
+            law: o.law.unwrap_or(ClikLaw::Inverse),
+            gain: Mat3::identity() * or(o.gain, spec.gain),
+            damping: o.damping.unwrap_or(1.0),
+            dt: o.dt.unwrap_or(1e-3),
+            duration,
+            integrator: o.method.unwrap_or(ClikIntegrator::Euler),
+            ..Default::default()
+        };
+        let run = clik(robot, &reference, &settings).map_err(|e| ScenarioError(e.to_string()))?;
+        return Ok(clik_result(name, robot, run).judged(robot, o.tolerance));
     }
+    let model = o.model.clone().unwrap_or_else(|| robot.clone());
+    let gains = Gains {
+        kp: Mat3::identity() * or(o.kp, spec.kp),
+        kv: Mat3::identity() * or(o.kv, spec.kv),
+    };
+    let settings = SimulationSettings {
+        dt: o.dt.unwrap_or(1e-3),
+        duration,
+        force_sampling: ForceSampling::ZeroOrderHold,
+        ..Default::default()
+    };
+    let controller = if spec.kind == ScenarioKind::JointControl {
+        Controller::Joint(JointComputedTorque {
+            model,
+            reference: &reference,
+            gains,
+        })
+    } else {
+        let inner = OperationalComputedTorque {
+            model,
+            reference: &reference,
+            gains,
+        };
+        match o.force_limit.or(spec.force_limit) {
+            Some(l) => {
+                Controller::Limited(LimitedOperational::new(inner, ForceLimits::symmetric(l)))
+            }
+            None => Controller::Operational(inner),
+        }
+    };
+    let (sim, limits) = simulate_controller(robot, &x0, &Vec3::zeros(), controller, &settings);
+    Ok(controller_result(name, robot, &reference, sim, limits).judged(robot, o.tolerance))
 }
 
 fn empty_summary() -> Summary {

@@ -181,29 +181,40 @@ impl PyReference {
         }
         Ok(Self::new(RefKind::Callable(f.unbind())))
     }
-    /// The report's references on ``robot`` (default: the reference design): "test1"
-    /// (constant (70, 40, −π/6)), "clik-test2", "clik-test3" (at ``at``, default home),
-    /// "control-test2".
+    /// The report's references around the home pose of ``robot`` (an rpr3.Robot or an
+    /// rpr3.Mechanism; default: the reference design): "test1" (constant (70, 40, −π/6)),
+    /// "clik-test2", "clik-test3" (at ``at``, default home), "control-test2". Raises
+    /// ValueError for an unknown name.
     #[staticmethod]
     #[pyo3(signature = (name, robot=None, at=None))]
-    fn report(name: &str, robot: Option<&PyRobot>, at: Option<(f64, f64)>) -> PyResult<Self> {
-        let x0 = robot
-            .map(|r| r.inner.home_pose())
-            .unwrap_or_else(|| core::Robot::reference().home_pose());
-        use core::reference::report as rep;
-        Ok(Self::new(match name {
-            "test1" => RefKind::Constant(rep::test1()),
-            "clik-test2" => RefKind::Sinusoids(rep::clik_test2(&x0)),
-            "clik-test3" => {
-                let (x, y) = at.unwrap_or((x0[0], x0[1]));
-                RefKind::Sinusoids(rep::clik_test3(x, y))
+    fn report(
+        name: &str,
+        robot: Option<&Bound<'_, PyAny>>,
+        at: Option<(f64, f64)>,
+    ) -> PyResult<Self> {
+        use core::reference::report::{ReportMotion, ReportReference};
+        let Some(which) = ReportReference::from_name(name) else {
+            let known: Vec<&str> = ReportReference::ALL.iter().map(|r| r.name()).collect();
+            return Err(value(format!(
+                "unknown report reference {name:?}: {}",
+                known.join(", ")
+            )));
+        };
+        let x0 = match robot {
+            None => core::Robot::reference().home_pose(),
+            Some(r) => {
+                if let Ok(r) = r.cast::<PyRobot>() {
+                    r.get().inner.home_pose()
+                } else if let Ok(m) = r.cast::<crate::family::PyMechanism>() {
+                    m.get().inner.home_pose()
+                } else {
+                    return Err(value("robot must be an rpr3.Robot or an rpr3.Mechanism"));
+                }
             }
-            "control-test2" => RefKind::Sinusoids(rep::control_test2(&x0)),
-            other => {
-                return Err(value(format!(
-                    "unknown report reference {other:?}: test1, clik-test2, clik-test3, control-test2"
-                )));
-            }
+        };
+        Ok(Self::new(match which.motion(&x0, at) {
+            ReportMotion::Constant(c) => RefKind::Constant(c),
+            ReportMotion::Sinusoids(s) => RefKind::Sinusoids(s),
         }))
     }
     /// ``(pose, velocity, acceleration)`` at time ``t`` (s), each (3,) (length units, rad and
@@ -873,6 +884,30 @@ pub fn scenarios() -> Vec<&'static str> {
     core::scenario::SCENARIOS.to_vec()
 }
 
+/// The core's table of the report's scenarios, in ``scenarios()``' order: a list of dicts
+/// ``{"name", "description", "kind" ("clik" | "joint" | "operational"), "reference" (a name
+/// of ``Reference.report``), "duration" [s], "gain" (CLIK's K = gain·I, or None), "kp", "kv"
+/// (the controllers' gains, or None), "force_limit" (or None)}``.
+#[pyfunction]
+pub fn scenario_table(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    core::scenario::SCENARIO_TABLE
+        .iter()
+        .map(|s| {
+            let d = PyDict::new(py);
+            d.set_item("name", s.name)?;
+            d.set_item("description", s.description)?;
+            d.set_item("kind", s.kind.name())?;
+            d.set_item("reference", s.reference.name())?;
+            d.set_item("duration", s.duration)?;
+            d.set_item("gain", s.gain)?;
+            d.set_item("kp", s.kp)?;
+            d.set_item("kv", s.kv)?;
+            d.set_item("force_limit", s.force_limit)?;
+            Ok(d)
+        })
+        .collect()
+}
+
 /// Run a named scenario of the report (see ``scenarios()``) on ``robot`` (default: the
 /// reference design), with optional overrides: ``law``, ``gain``, ``damping``, ``dt``,
 /// ``duration``, ``method`` ("euler" | "rk4"), ``at`` ((x, y) of clik-test3), ``kp``, ``kv``,
@@ -935,6 +970,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenarioResult>()?;
     m.add_function(wrap_pyfunction!(clik, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_table, m)?)?;
     m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
     Ok(())
 }

@@ -9,7 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rpr3_core as core;
 use rpr3_core::design::{
-    Controller, DesignMetrics, DesignSettings, Task, TaskKind, TaskRegion, evaluate_batch,
+    Controller, DesignError, DesignMetrics, DesignSettings, METRICS, MetricKind, ReferenceFamily,
+    Task, TaskKind, TaskRegion, evaluate_batch,
 };
 use rpr3_core::{ModeChangeSettings, Pose};
 
@@ -18,6 +19,8 @@ use crate::convert::Arr;
 /// Add this family's functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate_designs, m)?)?;
+    m.add_function(wrap_pyfunction!(design_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(reference_family, m)?)?;
     Ok(())
 }
 
@@ -125,40 +128,76 @@ fn progress_of(p: Option<Bound<'_, PyAny>>) -> PyResult<Option<Py<PyAny>>> {
     }
 }
 
-/// The metrics as columns: name → (N,) float64 (int64 for `assembly_modes`); NaN where a
-/// metric was not asked for (`cuspidal` and `task_completed` are 1.0/0.0/NaN).
+/// The metrics as columns, in the core's order ([`METRICS`]): name → (N,) float64 (int64
+/// for a count); NaN where a metric was not asked for (a flag is 1.0/0.0/NaN).
 fn columns<'py>(py: Python<'py>, ms: &[DesignMetrics]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let col = |f: &dyn Fn(&DesignMetrics) -> f64| Array1::from_iter(ms.iter().map(f));
-    let flag = |b: Option<bool>| b.map_or(f64::NAN, |b| if b { 1.0 } else { 0.0 });
-    let task = |m: &DesignMetrics, f: fn(&core::design::TaskMetrics) -> f64| {
-        m.task.as_ref().map_or(f64::NAN, f)
-    };
-    let floats: [(&str, Array1<f64>); 14] = [
-        ("workspace_area", col(&|m| m.workspace_area)),
-        ("workspace_area_min", col(&|m| m.workspace_area_min)),
-        ("singularity_free_area", col(&|m| m.singularity_free_area)),
-        ("conditioning_min", col(&|m| m.conditioning_min)),
-        ("conditioning_mean", col(&|m| m.conditioning_mean)),
-        ("conditioning_quantile", col(&|m| m.conditioning_quantile)),
-        ("region_coverage", col(&|m| m.region_coverage)),
-        ("cuspidal", col(&|m| flag(m.cuspidal))),
-        (
-            "task_completed",
-            col(&|m| flag(m.task.as_ref().map(|t| t.completed))),
-        ),
-        ("task_peak_force", col(&|m| task(m, |t| t.peak_force))),
-        ("task_rms_force", col(&|m| task(m, |t| t.rms_force))),
-        ("task_peak_error", col(&|m| task(m, |t| t.peak_error))),
-        ("task_rms_error", col(&|m| task(m, |t| t.rms_error))),
-        ("task_final_error", col(&|m| task(m, |t| t.final_error))),
-    ];
-    for (name, a) in floats {
-        d.set_item(name, a.into_pyarray(py))?;
+    let values: Vec<_> = ms.iter().map(DesignMetrics::values).collect();
+    for (k, m) in METRICS.iter().enumerate() {
+        let col = Array1::from_iter(values.iter().map(|v| v[k]));
+        if m.kind == MetricKind::Count {
+            d.set_item(m.name, col.mapv(|v| v as i64).into_pyarray(py))?;
+        } else {
+            d.set_item(m.name, col.into_pyarray(py))?;
+        }
     }
-    let modes = Array1::from_iter(ms.iter().map(|m| m.assembly_modes as i64));
-    d.set_item("assembly_modes", modes.into_pyarray(py))?;
     Ok(d)
+}
+
+/// The core's design metrics, in the columns' order: a list of dicts ``{"name", "unit",
+/// "kind" ("real" | "count" | "flag"), "definition"}``.
+#[pyfunction]
+fn design_metrics(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    METRICS
+        .iter()
+        .map(|m| {
+            let d = PyDict::new(py);
+            d.set_item("name", m.name)?;
+            d.set_item("unit", m.unit)?;
+            d.set_item("kind", m.kind.name())?;
+            d.set_item("definition", m.definition)?;
+            Ok(d)
+        })
+        .collect()
+}
+
+/// The member of the core's reference family with ``params`` (a mapping of parameter name
+/// to number; the missing ones at the reference design's values). Raises ValueError for an
+/// unknown parameter, a value that is not a number, ``stroke_min >= stroke_max`` or an
+/// invalid design.
+#[pyfunction]
+fn reference_family(params: &Bound<'_, PyAny>) -> PyResult<PyRobot> {
+    let items: Vec<(String, Bound<'_, PyAny>)> = params
+        .call_method0("items")
+        .and_then(|i| i.try_iter()?.map(|kv| kv?.extract()).collect())
+        .map_err(|_| value("params must be a mapping of parameter name to number"))?;
+    let mut family = ReferenceFamily::default();
+    let mut unknown: Vec<&str> = items
+        .iter()
+        .map(|(k, _)| k.as_str())
+        .filter(|k| !ReferenceFamily::PARAMETERS.contains(k))
+        .collect();
+    if !unknown.is_empty() {
+        unknown.sort_unstable();
+        let mut known = ReferenceFamily::PARAMETERS;
+        known.sort_unstable();
+        return Err(value(
+            format!("unknown parameters {unknown:?}; known: {known:?}").replace('"', "'"),
+        ));
+    }
+    for (k, v) in &items {
+        let v: f64 = v
+            .extract()
+            .map_err(|_| value(format!("params[{k:?}] must be a number")))?;
+        *family.parameter_mut(k).expect("checked above") = v;
+    }
+    let description = family.description().map_err(|e| match e {
+        DesignError::InvalidSettings { setting, reason } => value(format!("{setting} {reason}")),
+        other => design_err(other),
+    })?;
+    core::Robot::new(description)
+        .map(|inner| PyRobot { inner })
+        .map_err(|e| crate::errors::model(&e))
 }
 
 /// Every design metric of many designs on all cores (the GIL released); see

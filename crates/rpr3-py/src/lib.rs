@@ -29,6 +29,7 @@ fn _rpr3(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(planar_mobility, m)?)?;
+    m.add_function(wrap_pyfunction!(defaults, m)?)?;
     control::register(m)?;
     ident::register(m)?;
     workspace::register(m)?;
@@ -45,4 +46,30 @@ fn _rpr3(m: &Bound<'_, PyModule>) -> PyResult<()> {
 #[pyo3(signature = (moving_bodies, one_dof_joints, two_dof_joints=0))]
 fn planar_mobility(moving_bodies: u32, one_dof_joints: u32, two_dof_joints: u32) -> i64 {
     rpr3_core::planar_mobility(moving_bodies, one_dof_joints, two_dof_joints)
+}
+
+/// The core's defaults that the Python package shows in its own signatures and options, a
+/// dict: ``design_orientations`` (tuple of float, rad), ``design_grid_nodes`` (int),
+/// ``design_quantile`` (float) of ``rpr3.design.evaluate``; ``live_host`` (str),
+/// ``live_port`` (int), ``live_speed`` (float) of ``rpr3.LiveServer``; ``live_wait`` (float,
+/// s) of ``LiveServer.wait_for_client``.
+#[pyfunction]
+fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+    let design = rpr3_core::design::DesignSettings::default();
+    let live = rpr3_core::log::LiveSettings::default();
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item(
+        "design_orientations",
+        pyo3::types::PyTuple::new(py, &design.orientations)?,
+    )?;
+    d.set_item("design_grid_nodes", design.grid_nodes)?;
+    d.set_item("design_quantile", design.quantile)?;
+    d.set_item("live_host", live.host)?;
+    d.set_item("live_port", live.port)?;
+    d.set_item("live_speed", live.speed)?;
+    d.set_item(
+        "live_wait",
+        rpr3_core::log::LiveServer::CLIENT_TIMEOUT.as_secs_f64(),
+    )?;
+    Ok(d)
 }

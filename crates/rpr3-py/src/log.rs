@@ -736,7 +736,7 @@ impl PyLiveServer {
     /// Wait until a client (Foxglove) has subscribed to its topics — no new subscription for
     /// ``settle`` seconds (default 0.5) after the first — or ``timeout`` seconds (default 60)
     /// have passed. Returns whether a client subscribed.
-    #[pyo3(signature = (timeout=60.0, settle=0.5))]
+    #[pyo3(signature = (timeout=clog::LiveServer::CLIENT_TIMEOUT.as_secs_f64(), settle=clog::LiveServer::CLIENT_SETTLE.as_secs_f64()), text_signature = "($self, timeout=60.0, settle=0.5)")]
     fn wait_for_client(&mut self, py: Python<'_>, timeout: f64, settle: f64) -> PyResult<bool> {
         let dur = |v: f64, name: &str| {
             std::time::Duration::try_from_secs_f64(v)

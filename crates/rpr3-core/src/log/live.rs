@@ -215,6 +215,19 @@ impl LiveServer {
         self.watch.subscriptions.load(Ordering::SeqCst)
     }
 
+    /// How long a caller waits for a client by default ([`LiveServer::wait_for_client`]'s
+    /// `timeout`: 60 s).
+    ///
+    /// ```
+    /// use rpr3_core::log::LiveServer;
+    /// assert_eq!(LiveServer::CLIENT_TIMEOUT.as_secs_f64(), 60.0);
+    /// assert_eq!(LiveServer::CLIENT_SETTLE.as_secs_f64(), 0.5);
+    /// ```
+    pub const CLIENT_TIMEOUT: Duration = Duration::from_secs(60);
+    /// The quiet time after a client's first subscription by default
+    /// ([`LiveServer::wait_for_client`]'s `settle`: 0.5 s).
+    pub const CLIENT_SETTLE: Duration = Duration::from_millis(500);
+
     /// Wait until a client has subscribed and then made no new subscription for `settle` (a
     /// client subscribes to its topics one after the other), or until `timeout`. Returns whether
     /// a client subscribed.
