@@ -198,6 +198,8 @@ fn sites_at(elements: &[Element], qpos: &[f64]) -> Vec<(String, Vec2)> {
                     angle: parent.angle,
                 });
             }
+            // A fixed tendon's joint references (the platform revolutes' friction).
+            "joint" if e.parent.is_some_and(|p| elements[p].tag == "fixed") => {}
             "joint" => {
                 let b = e.parent.unwrap();
                 assert_eq!(elements[b].tag, "body");

@@ -174,6 +174,10 @@ pub(crate) fn open_model(w: &mut String, comment: &str, gravity: Vec2, s: &MjcfS
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct RprBars {
     pub cylinder_length: f64,
+    /// The cylinder's centre of mass from the base joint.
+    pub cylinder_centre: f64,
+    /// The piston's centre of mass from the platform joint (towards the base joint).
+    pub piston_centre: f64,
     pub cylinder_mass: f64,
     pub cylinder_inertia: f64,
     pub piston_length: f64,
@@ -203,7 +207,7 @@ pub(crate) fn rpr_leg(w: &mut String, i: usize, base: Vec2, l: &RprBars, radius:
     bar_inertial(
         w,
         "      ",
-        l.cylinder_length / 2.0,
+        l.cylinder_centre,
         l.cylinder_mass,
         l.cylinder_inertia,
     );
@@ -220,7 +224,7 @@ pub(crate) fn rpr_leg(w: &mut String, i: usize, base: Vec2, l: &RprBars, radius:
     bar_inertial(
         w,
         "        ",
-        -l.piston_length / 2.0,
+        -l.piston_centre,
         l.piston_mass,
         l.piston_inertia,
     );
@@ -233,6 +237,31 @@ pub(crate) fn rpr_leg(w: &mut String, i: usize, base: Vec2, l: &RprBars, radius:
     );
     let _ = writeln!(w, "      </body>");
     let _ = writeln!(w, "    </body>");
+}
+
+/// The platform revolutes' viscous friction as fixed tendons `platform_joint_i` (emitted only
+/// for a non-zero damping): leg `i`'s damping and the joints whose sum is its link's
+/// absolute angle, so the tendon's length is that angle minus `platform_phi` (the joint's
+/// relative angle, up to its sign).
+pub(crate) fn platform_joint_tendons(w: &mut String, legs: [(f64, Vec<String>); 3]) {
+    if legs.iter().all(|(c, _)| *c == 0.0) {
+        return;
+    }
+    let _ = writeln!(w, "  <tendon>");
+    for (i, (c, joints)) in legs.iter().enumerate() {
+        if *c != 0.0 {
+            let terms: String = joints
+                .iter()
+                .map(|j| format!("<joint joint=\"{j}\" coef=\"1\"/>"))
+                .collect();
+            let _ = writeln!(
+                w,
+                "    <fixed name=\"platform_joint_{i}\" damping=\"{}\">{terms}<joint joint=\"platform_phi\" coef=\"-1\"/></fixed>",
+                f(*c)
+            );
+        }
+    }
+    let _ = writeln!(w, "  </tendon>");
 }
 
 /// The body `platform` (slides `platform_x`, `platform_y`, hinge `platform_phi`; mass
@@ -349,6 +378,8 @@ impl Robot {
             let st = d.strokes[i];
             let bars = RprBars {
                 cylinder_length: l.cylinder_length,
+                cylinder_centre: l.cylinder_length / 2.0,
+                piston_centre: l.piston_length / 2.0,
                 cylinder_mass: m1,
                 cylinder_inertia: (m1 * l.cylinder_length.powi(2) / 12.0).max(f64::MIN_POSITIVE),
                 piston_length: l.piston_length,
@@ -367,20 +398,10 @@ impl Robot {
             d.platform_inertia.inertia,
             radius,
         );
-        if d.damping.platform_joint.iter().any(|c| *c != 0.0) {
-            let _ = writeln!(w, "  <tendon>");
-            for i in 0..3 {
-                let c = d.damping.platform_joint[i];
-                if c != 0.0 {
-                    let _ = writeln!(
-                        w,
-                        "    <fixed name=\"platform_joint_{i}\" damping=\"{}\"><joint joint=\"base_{i}\" coef=\"1\"/><joint joint=\"platform_phi\" coef=\"-1\"/></fixed>",
-                        f(c)
-                    );
-                }
-            }
-            let _ = writeln!(w, "  </tendon>");
-        }
+        platform_joint_tendons(
+            w,
+            std::array::from_fn(|i| (d.damping.platform_joint[i], vec![format!("base_{i}")])),
+        );
         let actuators = std::array::from_fn(|i| (format!("force_{i}"), format!("slide_{i}")));
         let home = self.mujoco_state(&self.home_pose(), &Vec3::zeros()).ok();
         close_model(w, s, &actuators, home.as_ref().map(|(q, _)| &q[..]));

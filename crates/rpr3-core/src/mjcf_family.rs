@@ -24,14 +24,18 @@
 //! `base_i` or `rail_i`), so `ctrl` is the actuated forces or torques; a `home` keyframe at
 //! the member's home pose when its inverse kinematics is defined there.
 //!
-//! **Placeholder inertia.** A [`Mechanism`] has no dynamic parameters yet (the family's
-//! dynamics come with a later issue), so the model carries placeholders that only make MuJoCo
-//! accept it: every link (RPR cylinder and piston, RRR proximal and distal link, PRR distal
-//! link) a slender bar of mass 1 with centre at its middle and inertia `l²/12` (an RPR leg's
-//! cylinder and piston each `L/2` long, `L` the [`Mechanism::length_scale`]); a PRR slider a
-//! point-like mass 1; the platform mass 1 with inertia `ρ²` about z (`ρ` the
-//! [`Mechanism::platform_radius`]); no gravity, no friction. Its kinematics — the tree, the
-//! loops, the state mapping below — is exact; its accelerations are not the robot's.
+//! **Dynamics.** The bodies carry the member's mass properties
+//! ([`Mechanism::inertia`], docs/model.md §12): each link's mass at its centre of mass with
+//! its inertia about z (an RPR leg's cylinder and piston, an RRR leg's proximal and distal
+//! links, a PRR leg's distal link), a PRR slider's mass (a small sphere's inertia: it does not
+//! turn), the platform's mass and inertia at its frame's origin; gravity in the base plane;
+//! viscous friction as joint damping (the actuated joint, the leg's other passive joint) and
+//! the platform revolutes' as fixed tendons `platform_joint_i` coupling the joints that make
+//! the link's absolute angle with `platform_phi` (emitted only when that damping is not
+//! zero). MuJoCo needs positive masses and inertias: a massless body gets `10⁻¹²` of the
+//! total mass, a bar's axial inertia (never excited in the plane) is `10⁻⁶` of its
+//! transverse one. So MuJoCo's accelerations are the member's within its soft loop
+//! constraints' error (`tests/python/test_family_mjcf.py`).
 //!
 //! **State mapping** (`qpos` and `qvel` have the same layout, nq = nv = 9): leg `i`'s two
 //! joints in tree order at `[2i, 2i + 1]`, then the pose at `[6, 7, 8]`:
@@ -61,17 +65,28 @@
 
 use crate::error::KinematicsError;
 use crate::family::Mechanism;
-use crate::leg::{Leg, LegKind, LegPoint};
+use crate::leg::{Leg, LegInertia, LegKind, LegPoint, LinkInertia};
 use crate::math::{Pose, Vec2, Vec3, atan2, cross, perp, wrap_angle};
 use crate::mjcf::{
     MjcfError, MjcfSettings, RprBars, bar_inertial, capsule, check_settings, close_model, f,
-    open_model, platform_body, rpr_leg, site,
+    open_model, platform_body, platform_joint_tendons, rpr_leg, site,
 };
 use std::f64::consts::TAU;
 use std::fmt::Write;
 
-/// The placeholder mass of every link, slider and the platform (see the [module](self)).
-const PLACEHOLDER_MASS: f64 = 1.0;
+/// A link's mass and inertia as MuJoCo takes them: at least `floor` (a massless link's
+/// share, see the [module](self)) and a positive inertia.
+fn floored(link: &LinkInertia, floor: f64, length: f64) -> LinkInertia {
+    let mass = link.mass.max(floor);
+    LinkInertia {
+        mass,
+        com: link.com,
+        inertia: link
+            .inertia
+            .max(mass * length * length / 12.0 * 1e-12)
+            .max(f64::MIN_POSITIVE),
+    }
+}
 
 /// Whether an RRR leg's range is the whole circle (its base hinge then unlimited).
 fn full_circle(leg: &Leg) -> bool {
@@ -87,23 +102,34 @@ fn coordinate_names(kind: &LegKind, i: usize) -> String {
     }
 }
 
-/// A slender bar along its body's x axis from the origin: inertial and drawn capsule.
-fn bar(w: &mut String, indent: &str, length: f64, radius: f64, rgba: &str) {
-    let inertia = PLACEHOLDER_MASS * length * length / 12.0;
-    bar_inertial(w, indent, length / 2.0, PLACEHOLDER_MASS, inertia);
+/// A link along its body's x axis from the origin: its inertial and a drawn capsule of
+/// `length`.
+fn bar(w: &mut String, indent: &str, length: f64, link: &LinkInertia, radius: f64, rgba: &str) {
+    bar_inertial(w, indent, link.com, link.mass, link.inertia);
     let fromto = format!("0 0 0 {} 0 0", f(length));
     capsule(w, indent, &fromto, radius / 2.0, rgba);
 }
 
-/// The distal link's body `distal_i` (at `pos` in its parent), its hinge `joint`, the bar
-/// of length `b` and the site `tip_i` at its far end.
-fn distal_body(w: &mut String, i: usize, pos: f64, joint: &str, b: f64, radius: f64) {
+/// The distal link's body `distal_i` (at `pos` in its parent), its hinge `joint` (viscous
+/// `damping`), the link `link` of length `b` and the site `tip_i` at its far end.
+#[allow(clippy::too_many_arguments)]
+fn distal_body(
+    w: &mut String,
+    i: usize,
+    pos: f64,
+    joint: &str,
+    damping: f64,
+    b: f64,
+    link: &LinkInertia,
+    radius: f64,
+) {
     let _ = writeln!(w, "      <body name=\"distal_{i}\" pos=\"{} 0 0\">", f(pos));
     let _ = writeln!(
         w,
-        "        <joint name=\"{joint}\" type=\"hinge\" axis=\"0 0 1\" damping=\"0.0\"/>"
+        "        <joint name=\"{joint}\" type=\"hinge\" axis=\"0 0 1\" damping=\"{}\"/>",
+        f(damping)
     );
-    bar(w, "        ", b, radius, "0.8 0.4 0.2 1");
+    bar(w, "        ", b, link, radius, "0.8 0.4 0.2 1");
     let _ = writeln!(
         w,
         "        <site name=\"tip_{i}\" pos=\"{} 0 0\" size=\"{}\"/>",
@@ -114,7 +140,7 @@ fn distal_body(w: &mut String, i: usize, pos: f64, joint: &str, b: f64, radius: 
 }
 
 /// An RRR leg `i` (see the [module](self)).
-fn rrr_leg(w: &mut String, i: usize, leg: &Leg, a: f64, b: f64, radius: f64) {
+fn rrr_leg(w: &mut String, i: usize, leg: &Leg, a: f64, b: f64, l: &LegInertia, radius: f64) {
     site(w, "    ", &format!("base_anchor_{i}"), leg.base, radius);
     let _ = writeln!(
         w,
@@ -133,16 +159,28 @@ fn rrr_leg(w: &mut String, i: usize, leg: &Leg, a: f64, b: f64, radius: f64) {
     };
     let _ = writeln!(
         w,
-        "      <joint name=\"base_{i}\" type=\"hinge\" axis=\"0 0 1\"{range} damping=\"0.0\"/>"
+        "      <joint name=\"base_{i}\" type=\"hinge\" axis=\"0 0 1\"{range} damping=\"{}\"/>",
+        f(l.actuator_damping)
     );
-    bar(w, "      ", a, 2.0 * radius, "0.5 0.5 0.6 1");
-    distal_body(w, i, a, &format!("elbow_{i}"), b, radius);
+    bar(w, "      ", a, &l.proximal, 2.0 * radius, "0.5 0.5 0.6 1");
+    let elbow = format!("elbow_{i}");
+    distal_body(w, i, a, &elbow, l.passive_damping, b, &l.distal, radius);
     let _ = writeln!(w, "    </body>");
 }
 
 /// A PRR leg `i` (see the [module](self)): the rail drawn in the base over its range when
 /// that is within `10 L`.
-fn prr_leg(w: &mut String, i: usize, leg: &Leg, d: Vec2, b: f64, radius: f64, scale: f64) {
+#[allow(clippy::too_many_arguments)]
+fn prr_leg(
+    w: &mut String,
+    i: usize,
+    leg: &Leg,
+    d: Vec2,
+    b: f64,
+    l: &LegInertia,
+    radius: f64,
+    scale: f64,
+) {
     site(w, "    ", &format!("base_anchor_{i}"), leg.base, radius);
     let (lo, hi) = (leg.range.min, leg.range.max);
     if lo.abs().max(hi.abs()) <= 10.0 * scale {
@@ -158,17 +196,18 @@ fn prr_leg(w: &mut String, i: usize, leg: &Leg, d: Vec2, b: f64, radius: f64, sc
     );
     let _ = writeln!(
         w,
-        "      <joint name=\"rail_{i}\" type=\"slide\" axis=\"{} {} 0\" limited=\"true\" range=\"{} {}\" damping=\"0.0\"/>",
+        "      <joint name=\"rail_{i}\" type=\"slide\" axis=\"{} {} 0\" limited=\"true\" range=\"{} {}\" damping=\"{}\"/>",
         f(d.x),
         f(d.y),
         f(lo),
-        f(hi)
+        f(hi),
+        f(l.actuator_damping)
     );
-    let inertia = 0.4 * PLACEHOLDER_MASS * radius * radius;
+    let inertia = 0.4 * l.proximal.mass * radius * radius;
     let _ = writeln!(
         w,
         "      <inertial pos=\"0 0 0\" mass=\"{}\" diaginertia=\"{} {} {}\"/>",
-        f(PLACEHOLDER_MASS),
+        f(l.proximal.mass),
         f(inertia),
         f(inertia),
         f(inertia)
@@ -181,7 +220,8 @@ fn prr_leg(w: &mut String, i: usize, leg: &Leg, d: Vec2, b: f64, radius: f64, sc
         f(radius * d.y)
     );
     capsule(w, "      ", &fromto, radius, "0.5 0.5 0.6 1");
-    distal_body(w, i, 0.0, &format!("slider_joint_{i}"), b, radius);
+    let joint = format!("slider_joint_{i}");
+    distal_body(w, i, 0.0, &joint, l.passive_damping, b, &l.distal, radius);
     let _ = writeln!(w, "    </body>");
 }
 
@@ -191,7 +231,7 @@ fn angle_and_rate(e: &Vec2, ed: &Vec2) -> (f64, f64) {
 }
 
 impl Mechanism {
-    /// The MJCF model of this member (layout, placeholder inertia and state mapping in
+    /// The MJCF model of this member (layout, dynamics and state mapping in
     /// [`crate::mjcf_family`]), for `mujoco.MjModel.from_xml_string`. Errors: invalid
     /// settings (the 3-RPR export's rules, [`Robot::to_mjcf`](crate::Robot::to_mjcf)).
     ///
@@ -209,50 +249,95 @@ impl Mechanism {
         let legs = self.legs();
         let layout: Vec<String> = (0..3).map(|i| coordinate_names(&legs[i].kind, i)).collect();
         let comment = format!(
-            "A planar {} exported by rpr3 {}. qpos = qvel layout: [{}, x, y, phi]; ctrl = actuated forces or torques. Masses and inertias are placeholders (mass 1 per link, slider and platform): the kinematics is exact, the dynamics is not the robot's.",
+            "A planar {} exported by rpr3 {}. qpos = qvel layout: [{}, x, y, phi]; ctrl = actuated forces or torques.",
             self.architecture(),
             env!("CARGO_PKG_VERSION"),
             layout.join(", ")
         );
+        let inertia = self.inertia();
+        let total = inertia.platform.mass
+            + inertia
+                .legs
+                .iter()
+                .map(|l| l.proximal.mass + l.distal.mass)
+                .sum::<f64>();
+        let floor = 1e-12 * total;
         let mut x = String::new();
         let w = &mut x;
-        open_model(w, &comment, Vec2::zeros(), settings);
+        open_model(w, &comment, inertia.gravity, settings);
         for (i, leg) in legs.iter().enumerate() {
+            let li = &inertia.legs[i];
+            let b = match leg.kind {
+                LegKind::Rpr => scale / 2.0,
+                LegKind::Rrr { distal_length, .. } | LegKind::Prr { distal_length, .. } => {
+                    distal_length
+                }
+            };
+            let (a, slider) = match leg.kind {
+                LegKind::Rrr {
+                    proximal_length, ..
+                } => (proximal_length, false),
+                LegKind::Prr { .. } => (b, true),
+                LegKind::Rpr => (scale / 2.0, false),
+            };
+            let l = LegInertia {
+                proximal: if slider {
+                    LinkInertia {
+                        mass: li.proximal.mass.max(floor),
+                        ..li.proximal
+                    }
+                } else {
+                    floored(&li.proximal, floor, a)
+                },
+                distal: floored(&li.distal, floor, b),
+                ..*li
+            };
             match leg.kind {
                 LegKind::Rpr => {
-                    let l = scale / 2.0;
-                    let inertia = PLACEHOLDER_MASS * l * l / 12.0;
+                    let drawn = |c: f64| if c > 0.0 { 2.0 * c } else { scale / 2.0 };
                     let bars = RprBars {
-                        cylinder_length: l,
-                        cylinder_mass: PLACEHOLDER_MASS,
-                        cylinder_inertia: inertia,
-                        piston_length: l,
-                        piston_mass: PLACEHOLDER_MASS,
-                        piston_inertia: inertia,
+                        cylinder_length: drawn(l.proximal.com),
+                        cylinder_centre: l.proximal.com,
+                        piston_centre: l.distal.com,
+                        cylinder_mass: l.proximal.mass,
+                        cylinder_inertia: l.proximal.inertia,
+                        piston_length: drawn(l.distal.com),
+                        piston_mass: l.distal.mass,
+                        piston_inertia: l.distal.inertia,
                         range: (leg.range.min, leg.range.max),
-                        base_damping: 0.0,
-                        slide_damping: 0.0,
+                        base_damping: l.passive_damping,
+                        slide_damping: l.actuator_damping,
                     };
                     rpr_leg(w, i, leg.base, &bars, radius);
                 }
                 LegKind::Rrr {
                     proximal_length: a,
                     distal_length: b,
-                } => rrr_leg(w, i, leg, a, b, radius),
+                } => rrr_leg(w, i, leg, a, b, &l, radius),
                 LegKind::Prr {
                     rail_direction: d,
                     distal_length: b,
-                } => prr_leg(w, i, leg, d, b, radius, scale),
+                } => prr_leg(w, i, leg, d, b, &l, radius, scale),
             }
         }
         let platform: [Vec2; 3] = std::array::from_fn(|i| legs[i].platform);
-        let rho = self.platform_radius();
         platform_body(
             w,
             &platform,
-            PLACEHOLDER_MASS,
-            PLACEHOLDER_MASS * rho * rho,
+            inertia.platform.mass,
+            inertia.platform.inertia,
             radius,
+        );
+        platform_joint_tendons(
+            w,
+            std::array::from_fn(|i| {
+                let joints = match legs[i].kind {
+                    LegKind::Rpr => vec![format!("base_{i}")],
+                    LegKind::Rrr { .. } => vec![format!("base_{i}"), format!("elbow_{i}")],
+                    LegKind::Prr { .. } => vec![format!("slider_joint_{i}")],
+                };
+                (inertia.legs[i].platform_damping, joints)
+            }),
         );
         let actuators = std::array::from_fn(|i| {
             let joint = match legs[i].kind {

@@ -15,9 +15,9 @@ use crate::domain::check_result;
 use crate::dynamics::solve_spd3;
 use crate::error::{KinematicsError, ModelError};
 use crate::kinematics::{SINGULAR_MEASURE, check_finite};
-use crate::leg::{Leg, LegInertia, leg_dynamics};
+use crate::leg::{Leg, LegInertia, LegKind, LinkInertia, leg_dynamics};
 use crate::math::{Mat3, Pose, Vec2, Vec3, sin_cos};
-use crate::robot::{PlatformParameters, Robot};
+use crate::robot::{LegParameters, PlatformParameters, Robot};
 
 /// A member's mass properties, friction and gravity.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -32,17 +32,55 @@ pub struct MechanismInertia {
 
 impl MechanismInertia {
     /// The library's defaults: the 3-RPR's platform ([`PlatformParameters::default`]), each
-    /// leg [`LegInertia::default_for`] its kind, no gravity.
+    /// leg [`Self::leg_default`] for its kind, no gravity.
     pub fn default_for(legs: &[Leg; 3]) -> Self {
         Self {
             platform: PlatformParameters::default(),
-            legs: legs.map(|l| LegInertia::default_for(&l.kind)),
+            legs: legs.map(|l| Self::leg_default(&l.kind)),
             gravity: Vec2::zeros(),
         }
     }
 
+    /// The library's default for a leg of `kind`: an RPR leg the 3-RPR's default cylinder and
+    /// piston ([`LegParameters::default`], [`Self::rpr_leg`]); an RRR leg two uniform bars of
+    /// mass 1 of its link lengths; a PRR leg a slider of mass 1 and a uniform distal bar of
+    /// mass 1. No friction.
+    pub fn leg_default(kind: &LegKind) -> LegInertia {
+        match *kind {
+            LegKind::Rpr => Self::rpr_leg(&LegParameters::default()),
+            LegKind::Rrr {
+                proximal_length,
+                distal_length,
+            } => LegInertia {
+                proximal: LinkInertia::bar(1.0, proximal_length),
+                distal: LinkInertia::bar(1.0, distal_length),
+                ..LegInertia::default()
+            },
+            LegKind::Prr { distal_length, .. } => LegInertia {
+                proximal: LinkInertia {
+                    mass: 1.0,
+                    com: 0.0,
+                    inertia: 0.0,
+                },
+                distal: LinkInertia::bar(1.0, distal_length),
+                ..LegInertia::default()
+            },
+        }
+    }
+
+    /// An RPR leg with the 3-RPR's slender cylinder and piston (docs/model.md §7): the
+    /// cylinder a bar of `d1`, `m1` from the base joint, the piston a bar of `d2`, `m2` ending
+    /// at the platform joint. No friction.
+    pub fn rpr_leg(p: &LegParameters) -> LegInertia {
+        LegInertia {
+            proximal: LinkInertia::bar(p.cylinder_mass, p.cylinder_length),
+            distal: LinkInertia::bar(p.piston_mass, p.piston_length),
+            ..LegInertia::default()
+        }
+    }
+
     /// The 3-RPR `robot`'s: its platform, its legs' cylinders and pistons
-    /// ([`LegInertia::rpr`]), its friction (`actuated`, `base_joint`, `platform_joint`) and
+    /// ([`Self::rpr_leg`]), its friction (`actuated`, `base_joint`, `platform_joint`) and
     /// gravity.
     pub fn of_robot(robot: &Robot) -> Self {
         let d = robot.damping();
@@ -52,7 +90,7 @@ impl MechanismInertia {
                 actuator_damping: d.actuated[i],
                 passive_damping: d.base_joint[i],
                 platform_damping: d.platform_joint[i],
-                ..LegInertia::rpr(&robot.legs()[i])
+                ..Self::rpr_leg(&robot.legs()[i])
             }),
             gravity: *robot.gravity(),
         }

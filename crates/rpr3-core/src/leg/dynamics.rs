@@ -30,7 +30,6 @@
 use super::{Leg, LegKind, LegPoint, velocity_product_of};
 use crate::error::ModelError;
 use crate::math::{Mat3, Vec2, Vec3, perp};
-use crate::robot::LegParameters;
 
 /// One rigid link's mass properties: its mass, where its centre of mass lies along it, and its
 /// rotational inertia about the centre of mass.
@@ -83,44 +82,6 @@ pub struct LegInertia {
 }
 
 impl LegInertia {
-    /// The library's default for a leg of `kind`: an RPR leg the 3-RPR's default cylinder and
-    /// piston ([`LegParameters::default`], [`Self::rpr`]); an RRR leg two uniform bars of mass
-    /// 1 of its link lengths; a PRR leg a slider of mass 1 and a uniform distal bar of mass 1.
-    /// No friction.
-    pub fn default_for(kind: &LegKind) -> Self {
-        match *kind {
-            LegKind::Rpr => Self::rpr(&LegParameters::default()),
-            LegKind::Rrr {
-                proximal_length,
-                distal_length,
-            } => Self {
-                proximal: LinkInertia::bar(1.0, proximal_length),
-                distal: LinkInertia::bar(1.0, distal_length),
-                ..Self::default()
-            },
-            LegKind::Prr { distal_length, .. } => Self {
-                proximal: LinkInertia {
-                    mass: 1.0,
-                    com: 0.0,
-                    inertia: 0.0,
-                },
-                distal: LinkInertia::bar(1.0, distal_length),
-                ..Self::default()
-            },
-        }
-    }
-
-    /// An RPR leg with the 3-RPR's slender cylinder and piston (docs/model.md §7): the
-    /// cylinder a bar of `d1`, `m1` from the base joint, the piston a bar of `d2`, `m2` ending
-    /// at the platform joint. No friction.
-    pub fn rpr(p: &LegParameters) -> Self {
-        Self {
-            proximal: LinkInertia::bar(p.cylinder_mass, p.cylinder_length),
-            distal: LinkInertia::bar(p.piston_mass, p.piston_length),
-            ..Self::default()
-        }
-    }
-
     /// Check every number: finite, within [`crate::domain`] (an inertia, a length squared,
     /// within its square), masses, inertias and friction `≥ 0`. `index` names the leg in errors (`legs[i].proximal.mass`).
     pub fn check(&self, index: usize) -> Result<(), ModelError> {
