@@ -16,7 +16,8 @@ use rpr3_core::control::{
     ForceLimits, Gains, JointComputedTorque, LimitedOperational, OperationalComputedTorque,
     PdGravity,
 };
-use rpr3_core::family::Mechanism;
+use rpr3_core::family::{Mechanism, MechanismInertia};
+use rpr3_core::leg::LinkInertia;
 use rpr3_core::reference::{Reference, Sampled};
 use rpr3_core::{
     Baumgarte, KinematicsError, LegParameters, Mat3, NewtonSettings, Pose, Robot, RobotDescription,
@@ -963,8 +964,41 @@ proptest! {
         }
         let ds = rpr3_core::design::DesignSettings { grid_nodes: n, quantile, orientations: vec![phi], ..Default::default() };
         checked("DesignSettings::validate", ds.validate());
+        if let Ok(metrics) = rpr3_core::design::evaluate(&r, &ds) {
+            // NaN marks a metric not asked for (DesignMetrics' convention).
+            value("DesignMetrics::values", metrics.values().len());
+        }
         checked_nan_allowed("design::evaluate", rpr3_core::design::evaluate(&r, &ds));
         checked_nan_allowed("design::evaluate_batch", rpr3_core::design::evaluate_batch(std::slice::from_ref(&r), None, &ds, None));
+        // The core's tables: the metrics' kinds, the reference family's parameters by a drawn
+        // name and value, the scenarios and report references by name (drawn or real).
+        for m in rpr3_core::design::METRICS {
+            value("MetricKind::name", m.kind.name());
+        }
+        let mut family = rpr3_core::design::ReferenceFamily::default();
+        let names = rpr3_core::design::ReferenceFamily::PARAMETERS;
+        let name = if nodes < names.len() { names[nodes] } else { "no_such" };
+        if let Some(v) = value("ReferenceFamily::parameter_mut", family.parameter_mut(name)) {
+            *v = lo;
+        }
+        if let Ok(d) = value("ReferenceFamily::description", family.description()) {
+            checked("Robot::new", Robot::new(d));
+        }
+        let drawn = format!("{:.0}", lo.abs().min(1e6));
+        for s in rpr3_core::scenario::SCENARIO_TABLE.iter() {
+            value("ScenarioKind::name", s.kind.name());
+            value("scenario::scenario", rpr3_core::scenario::scenario(s.name));
+        }
+        value("scenario::scenario", rpr3_core::scenario::scenario(&drawn));
+        use rpr3_core::reference::report::ReportReference;
+        value("ReportReference::from_name", ReportReference::from_name(&drawn));
+        for rr in ReportReference::ALL {
+            value("ReportReference::name", rr.name());
+            value("ReportReference::description", rr.description());
+            prop_assert_eq!(ReportReference::from_name(rr.name()), Some(rr));
+            let at = (p[0].is_finite() && p[1].is_finite()).then_some((p[0], p[1]));
+            value("ReportReference::motion", rr.motion(&r.home_pose(), at));
+        }
     }
 
     /// Identification: the regressor and its layout, base parameters, identification from a
@@ -1431,6 +1465,37 @@ proptest! {
         checked("Mechanism::save", m.save(dir.join("saved.toml")));
         checked("Mechanism::to_mjcf", m.to_mjcf(&rpr3_core::mjcf::MjcfSettings::default()));
         checked("Mechanism::mujoco_state", m.mujoco_state(&x, &v));
+        // The dynamics, with drawn masses, friction and gravity (a bad one a typed error).
+        let mut drawn_inertia = *value("Mechanism::inertia", m.inertia());
+        drawn_inertia.legs[0].distal.mass = a[0];
+        drawn_inertia.legs[1].passive_damping = a[1].abs();
+        drawn_inertia.legs[2].proximal.inertia = q[2] * q[2];
+        drawn_inertia.gravity = Vec2::new(a[2], v[2]);
+        drawn_inertia.platform.inertia = q[0];
+        checked("MechanismInertia::check", drawn_inertia.check());
+        value("LegInertia::has_damping", drawn_inertia.legs[1].has_damping());
+        checked("LegInertia::check", drawn_inertia.legs[0].check(0));
+        let md = checked("Mechanism::with_inertia", m.clone().with_inertia(drawn_inertia)).unwrap_or_else(|| m.clone());
+        check("Mechanism::minimal_dynamics", md.minimal_dynamics(&x, &v, &a), |d| {
+            let mut all = m3(&d.mass);
+            all.extend(d.bias.iter().chain(&d.actuated_rates).chain(&d.link_rates));
+            all.extend([d.kinetic_energy, d.potential_energy, d.dissipation]);
+            all
+        });
+        check("Mechanism::mass_matrix", md.mass_matrix(&x), m3);
+        checked("Mechanism::forward_dynamics", md.forward_dynamics(&x, &v, &q, &a));
+        checked("Mechanism::forward_dynamics_kkt", md.forward_dynamics_kkt(&x, &v, &q, &a));
+        checked("Mechanism::inverse_dynamics", md.inverse_dynamics(&x, &v, &a, &q));
+        checked("Mechanism::kinetic_energy", md.kinetic_energy(&x, &v));
+        checked("Mechanism::potential_energy", md.potential_energy(&x));
+        checked("Mechanism::dissipation", md.dissipation(&x, &v));
+        value("MechanismInertia::default_for", MechanismInertia::default_for(m.legs()));
+        value("MechanismInertia::leg_default", MechanismInertia::leg_default(&m.legs()[0].kind));
+        value("MechanismInertia::rpr_leg", MechanismInertia::rpr_leg(&rpr3_core::LegParameters::default()));
+        value("MechanismInertia::of_robot", MechanismInertia::of_robot(&Robot::reference()));
+        if in_domain(&q) {
+            value("LinkInertia::bar", LinkInertia::bar(q[0], q[1]));
+        }
         checked("Mechanism::constant_orientation_workspace", m.constant_orientation_workspace(phi));
         let point = Vec2::new(x[0], x[1]);
         checked("Mechanism::reachable_orientations", m.reachable_orientations(&point));

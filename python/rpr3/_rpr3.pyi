@@ -1006,6 +1006,97 @@ class Mechanism:
         distal points coincide.
         """
 
+    @property
+    def inertia(self) -> _MechanismInertia:
+        """The mass properties, friction and gravity (docs/model.md §12), a dict:
+        ``{"platform": {"mass", "inertia"}, "gravity": (gx, gy), "legs": [3 × {"proximal":
+        {"mass", "com", "inertia"}, "distal": {…}, "actuator_damping", "passive_damping",
+        "platform_damping"}]}``. The proximal body is an RPR leg's cylinder, an RRR leg's
+        proximal link, a PRR leg's slider (its com and inertia unused); the distal body an
+        RPR leg's piston (its com measured from the platform joint), an RRR or PRR leg's distal
+        link (com from the elbow or slider joint). The passive damping is an RPR leg's base
+        revolute's, an RRR leg's elbow's, a PRR leg's slider revolute's.
+        """
+    def with_inertia(self, inertia: Mapping[str, object]) -> Mechanism:
+        """This mechanism with other mass properties: ``inertia`` a dict of the shape of
+        ``Mechanism.inertia``, any key left out keeping its current value (``legs`` a list of
+        3 dicts, each partial too). Raises ValueError for an unknown key, a value that is not
+        a number, a negative mass, inertia or friction, a platform mass or inertia that is not
+        positive (the message names the entry).
+        """
+    def forward_dynamics(
+        self,
+        x: _ArrayLike,
+        xd: _ArrayLike,
+        tau: _ArrayLike,
+        form: Literal["minimal", "kkt"] = "minimal",
+        *,
+        wrench: _ArrayLike | None = None,
+    ) -> _F64:
+        """Forward dynamics: the platform acceleration ẍ for the actuated efforts ``tau`` (a
+        force for an RPR or PRR leg, a torque for an RRR leg) at pose ``x`` and velocity
+        ``xd``, with an optional platform ``wrench`` (Fx, Fy, Mz about the platform frame's
+        origin): (3,) → (3,), (N, 3) → (N, 3). ``form`` "minimal" (M ẍ + h = Jᵀ τ, the fast
+        path) or "kkt" (every body in absolute coordinates with the joints as constraints: the
+        independent route, dense). Raises ValueError for a bad argument, naming it, or an
+        unknown form; NoSolutionError where a leg cannot reach its joint, SingularityError
+        where a leg is type-1 singular, DegenerateLegError (the row named in a batch).
+        """
+    def inverse_dynamics(
+        self, x: _ArrayLike, xd: _ArrayLike, xdd: _ArrayLike, *, wrench: _ArrayLike | None = None
+    ) -> _F64:
+        """Inverse dynamics: the actuated efforts τ = J⁻ᵀ(M ẍ + h) for pose ``x``, velocity
+        ``xd`` and acceleration ``xdd``, with an optional platform ``wrench``: (3,) → (3,),
+        (N, 3) → (N, 3). Raises ValueError for a bad argument, naming it; SingularityError at
+        a type-1 or type-2 singularity (no τ gives every acceleration there), NoSolutionError,
+        DegenerateLegError (the row named in a batch).
+        """
+    def mass_matrix(self, x: _ArrayLike) -> _F64:
+        """The mass matrix M(x) of the minimal form, symmetric positive definite: (3,) → (3, 3),
+        (N, 3) → (N, 3, 3). Raises ValueError for a bad ``x``; NoSolutionError,
+        SingularityError (a type-1 singular leg), DegenerateLegError.
+        """
+    def bias_forces(
+        self, x: _ArrayLike, xd: _ArrayLike, *, wrench: _ArrayLike | None = None
+    ) -> _F64:
+        """The bias forces h(x, ẋ) (3,) of M ẍ + h = Jᵀ τ: the velocity terms minus gravity,
+        friction and the ``wrench``; one state. Raises ValueError for a bad argument, naming
+        it; NoSolutionError, SingularityError, DegenerateLegError.
+        """
+    def kinetic_energy(self, x: _ArrayLike, xd: _ArrayLike) -> float | _F64:
+        """The kinetic energy of the platform and the legs' bodies: (3,) → float, (N, 3) → (N,).
+        Raises as ``mass_matrix``, and ValueError for a bad ``xd``.
+        """
+    def potential_energy(self, x: _ArrayLike) -> float | _F64:
+        """Gravity's potential energy of the platform and the legs' bodies (0 without gravity):
+        (3,) → float, (N, 3) → (N,). Raises as ``mass_matrix``.
+        """
+    def dissipation(self, x: _ArrayLike, xd: _ArrayLike) -> float | _F64:
+        """The power the joints' viscous friction dissipates (≥ 0): (3,) → float, (N, 3) →
+        (N,). Raises as ``kinetic_energy``.
+        """
+
+class _LinkInertia(TypedDict):
+    mass: float
+    com: float
+    inertia: float
+
+class _LegInertia(TypedDict):
+    proximal: _LinkInertia
+    distal: _LinkInertia
+    actuator_damping: float
+    passive_damping: float
+    platform_damping: float
+
+class _PlatformInertia(TypedDict):
+    mass: float
+    inertia: float
+
+class _MechanismInertia(TypedDict):
+    platform: _PlatformInertia
+    gravity: tuple[float, float]
+    legs: list[_LegInertia]
+
 class _StrokeExit(TypedDict):
     t: float | None
     pose: _F64

@@ -956,6 +956,22 @@ modes_like = st.one_of(
     weird_arrays(),
     JUNK,
 )
+INERTIA_LIKE = st.one_of(
+    st.builds(
+        lambda g, m: {"gravity": (g, -9.81), "platform": {"mass": m, "inertia": m}},
+        real_or_junk,
+        real_or_junk,
+    ),
+    st.builds(
+        lambda m, c: {
+            "legs": [{"distal": {"mass": m, "com": c, "inertia": m}}, {}, {"passive_damping": c}]
+        },
+        real_or_junk,
+        real_or_junk,
+    ),
+    st.dictionaries(st.sampled_from(["platform", "gravity", "legs", "mass"]), JUNK, max_size=3),
+    JUNK,
+)
 for mech in ["mechanism", "mechanism_mixed"]:
     for m in [
         "inverse_kinematics",
@@ -1020,6 +1036,18 @@ for mech in ["mechanism", "mechanism_mixed"]:
         ),
     )
     target(f"@{mech}.mujoco_state", st.tuples(P(), V()))
+    target(
+        f"@{mech}.forward_dynamics",
+        args(P(), V(), V(), st.sampled_from(["minimal", "kkt", "quasi", 3]), min_args=3),
+        kw(wrench=V()),
+    )
+    target(f"@{mech}.inverse_dynamics", st.tuples(P(), V(), V()), kw(wrench=V()))
+    target(f"@{mech}.bias_forces", st.tuples(P(), V()), kw(wrench=V()))
+    for m in ["mass_matrix", "potential_energy"]:
+        target(f"@{mech}.{m}", st.tuples(P()))
+    for m in ["kinetic_energy", "dissipation"]:
+        target(f"@{mech}.{m}", st.tuples(P(), V()))
+    target(f"@{mech}.with_inertia", st.tuples(INERTIA_LIKE))
     target(f"@{mech}.reachable_orientations", st.tuples(POINT))
     target(
         f"@{mech}.reachable_orientations_sampled",

@@ -460,9 +460,23 @@ impl ReferenceFamily {
         })
     }
 
-    /// The member's description (validated by [`Robot::new`]). Errs when `stroke_min` is not
-    /// below `stroke_max`.
+    /// The member's description (validated by [`Robot::new`]). Errs when a parameter is not
+    /// finite or outside the domain ([`crate::domain::MAX_MAGNITUDE`]), or when `stroke_min`
+    /// is not below `stroke_max`.
     pub fn description(&self) -> Result<RobotDescription, DesignError> {
+        let mut copy = *self;
+        for name in Self::PARAMETERS {
+            let v = *copy.parameter_mut(name).expect("one of PARAMETERS");
+            if !(v.is_finite() && v.abs() <= crate::domain::MAX_MAGNITUDE) {
+                return Err(bad(
+                    name,
+                    format!(
+                        "must be finite and within |value| <= {:e}, got {v:?}",
+                        crate::domain::MAX_MAGNITUDE
+                    ),
+                ));
+            }
+        }
         let (smin, smax) = (self.stroke_min, self.stroke_max);
         if !(smin < smax) {
             return Err(bad(

@@ -40,7 +40,7 @@ pub struct PyMechanism {
 
 /// The core's argument names → the Python ones: `pose` → `x`, `velocity` → `xd`,
 /// `acceleration` → `xdd` (the others, `q`, `guess`, `phi`, are the same).
-fn py_name(e: KinematicsError) -> KinematicsError {
+pub(crate) fn py_name(e: KinematicsError) -> KinematicsError {
     fn rename(a: &'static str) -> &'static str {
         match a {
             "pose" => "x",

@@ -11,6 +11,7 @@ mod convert;
 mod design;
 mod errors;
 mod family;
+mod family_dynamics;
 mod files;
 mod ident;
 mod log;

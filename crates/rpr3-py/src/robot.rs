@@ -824,6 +824,6 @@ impl PyRobot {
 }
 
 /// The optional ``wrench`` argument, zero when absent.
-fn wrench_or_zero(wrench: Option<&Arr<'_>>) -> PyResult<Vec3> {
+pub(crate) fn wrench_or_zero(wrench: Option<&Arr<'_>>) -> PyResult<Vec3> {
     wrench.map_or(Ok(Vec3::zeros()), |w| vec3(w, "wrench"))
 }

@@ -26,11 +26,11 @@ const N: usize = 21;
 const K: usize = 18;
 
 /// A point of a body (its first coordinate and its body-fixed offset from the centre) or a
-/// fixed point.
+/// fixed point (placed by the configuration: only its velocity, zero, enters here).
 #[derive(Clone, Copy)]
 enum End {
     Body { at: usize, offset: Vec2 },
-    Ground(Vec2),
+    Ground,
 }
 
 /// One joint's equations.
@@ -38,12 +38,8 @@ enum End {
 enum Joint {
     /// Two points coincide (2 equations).
     Pin(End, End),
-    /// A body's centre on the line through `origin` normal to `normal` (1 equation).
-    Rail {
-        at: usize,
-        normal: Vec2,
-        origin: Vec2,
-    },
+    /// A body's centre on a fixed line normal to `normal` (1 equation).
+    Rail { at: usize, normal: Vec2 },
     /// Body `a`'s angle equals body `b`'s, or 0 (1 equation).
     Angle { a: usize, b: Option<usize> },
     /// Body `b`'s centre on body `a`'s axis through `origin` (1 equation).
@@ -91,7 +87,7 @@ impl Joint {
                 }
                 gamma
             }
-            Joint::Rail { at, normal, .. } => {
+            Joint::Rail { at, normal } => {
                 phi[(row, at)] = normal.x;
                 phi[(row, at + 1)] = normal.y;
                 [0.0; 2]
@@ -112,23 +108,6 @@ impl Joint {
                 phi[(row, a + 2)] = -w.dot(&g);
                 let (thd, vb) = (zd[a + 2], centre(zd, b));
                 [2.0 * thd * w.dot(&vb) + thd * thd * n.dot(&g), 0.0]
-            }
-        }
-    }
-
-    /// The residual `Φ(z)` of the joint (for checking a placed configuration).
-    fn residual(&self, z: &DVector<f64>) -> f64 {
-        let point = |e: End| match e {
-            End::Body { at, offset } => centre(z, at) + arm(z, at, &offset),
-            End::Ground(p) => p,
-        };
-        match *self {
-            Joint::Pin(a, b) => (point(a) - point(b)).norm(),
-            Joint::Rail { at, normal, origin } => normal.dot(&(centre(z, at) - origin)).abs(),
-            Joint::Angle { a, b } => (z[a + 2] - b.map_or(0.0, |b| z[b + 2])).abs(),
-            Joint::Axis { a, b, origin } => {
-                let (s, c) = sin_cos(z[a + 2]);
-                Vec2::new(-s, c).dot(&(centre(z, b) - origin)).abs()
             }
         }
     }
@@ -191,7 +170,7 @@ impl Mechanism {
                             at: b1,
                             offset: Vec2::new(-c1, 0.0),
                         },
-                        End::Ground(leg.base),
+                        End::Ground,
                     ));
                     joints.push(Joint::Pin(
                         End::Body {
@@ -227,7 +206,6 @@ impl Mechanism {
                     joints.push(Joint::Rail {
                         at: b1,
                         normal: perp(&d),
-                        origin: leg.base,
                     });
                     joints.push(Joint::Angle { a: b1, b: None });
                     joints.push(Joint::Pin(
@@ -264,7 +242,7 @@ impl Mechanism {
                             at: b1,
                             offset: Vec2::new(-c1, 0.0),
                         },
-                        End::Ground(leg.base),
+                        End::Ground,
                     ));
                     joints.push(Joint::Angle { a: b2, b: Some(b1) });
                     joints.push(Joint::Axis {
@@ -330,11 +308,6 @@ impl Mechanism {
         check_finite("force", force)?;
         check_finite("wrench", wrench)?;
         let b = self.bodies(pose)?;
-        debug_assert!(
-            b.joints
-                .iter()
-                .all(|j| j.residual(&b.z) <= 1e-9 * self.length_scale)
-        );
         // Velocities: the platform's given, each leg's six from its six equations.
         let mut zd = DVector::zeros(N);
         for k in 0..3 {
