@@ -145,6 +145,8 @@ def ratios(c: dict[str, float], peers: dict) -> list[tuple[str, str, str, str, s
     for what, group in [
         ("inverse kinematics + J", "family_ik_plus_jacobian"),
         ("every assembly mode", "family_assembly_modes"),
+        ("forward dynamics", "family_forward_dynamics"),
+        ("a 20 s PD-controlled run", "family_controlled_run_20s"),
     ]:
         rrr = c.get(f"{group}/3-RRR")
         for other, label in [

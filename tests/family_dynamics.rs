@@ -397,3 +397,162 @@ fn bad_inputs_and_singular_legs_are_typed_errors() {
     ));
     let _ = MechanismInertia::default_for(Mechanism::reference_prr().legs());
 }
+
+/// `Mechanism::simulate`: free motion keeps its energy under RK4 and Dormand–Prince (and
+/// equals the hand-integrated run of `energy_is_conserved_…` above, sample for sample, with
+/// RK4); a push that stretches an RRR leg stops with a typed error before the elbow could flip,
+/// the samples before it kept; a leg leaving its range stops with `OutsideRange`; bad settings
+/// are refused before anything runs.
+#[test]
+fn simulate_keeps_energy_and_stops_where_a_leg_cannot_follow() {
+    use rpr3_core::simulate::{
+        ForceError, ForceSampling, Method, SimulationError, SimulationSettings,
+    };
+    let m = Mechanism::reference_rrr();
+    let free = |_t: f64, _x: &Pose, _v: &Vec3| Ok::<_, ForceError>(Vec3::zeros());
+    let x0 = m.home_pose() + Pose::new(2.0, -1.0, 0.1);
+    let v0 = Vec3::new(0.5, -0.3, 0.05);
+    for method in [Method::Rk4, Method::DormandPrince(Default::default())] {
+        let s = SimulationSettings {
+            duration: 2.0,
+            method,
+            ..Default::default()
+        };
+        let run = m.simulate(&x0, &v0, free, &s).unwrap();
+        assert_eq!(run.len(), 2001);
+        let e = |k: usize| run.kinetic_energy[k] + run.potential_energy[k];
+        assert!(
+            (e(2000) - e(0)).abs() <= 1e-10 * e(0),
+            "{method:?}: {} -> {}",
+            e(0),
+            e(2000)
+        );
+        // Each sample is the model at its state.
+        let k = 1234;
+        let q = m.inverse_kinematics(&run.pose[k]).unwrap();
+        assert_eq!(run.actuated[k], q);
+        assert_eq!(
+            run.acceleration[k],
+            m.forward_dynamics(
+                &run.pose[k],
+                &run.velocity[k],
+                &Vec3::zeros(),
+                &Vec3::zeros()
+            )
+            .unwrap()
+        );
+    }
+    // The same run by hand (RK4 of the minimal form): the same bits.
+    let s = SimulationSettings {
+        duration: 0.1,
+        ..Default::default()
+    };
+    let run = m.simulate(&x0, &v0, free, &s).unwrap();
+    let mut f = rhs(&m, Vec3::zeros(), Vec3::zeros());
+    let mut y = SVector::<f64, 7>::zeros();
+    y.fixed_rows_mut::<3>(0).copy_from(&x0);
+    y.fixed_rows_mut::<3>(3).copy_from(&v0);
+    for i in 0..100 {
+        let k1 = f(i as f64 * 1e-3, &y).unwrap();
+        y = rk4_step(&mut f, i as f64 * 1e-3, &y, 1e-3, &k1).unwrap();
+    }
+    assert_eq!(run.pose[100], y.fixed_rows::<3>(0).into_owned());
+
+    // Pushed along +x, leg 2 (whose base joint is at the far corner) is driven towards its
+    // reach: the run stops with a typed error, never past it.
+    let push = |_t: f64, _x: &Pose, _v: &Vec3| Ok::<_, ForceError>(Vec3::new(0.0, 2e4, 2e4));
+    let s = SimulationSettings {
+        duration: 5.0,
+        ..Default::default()
+    };
+    let failure = m
+        .simulate(&m.home_pose(), &Vec3::zeros(), push, &s)
+        .unwrap_err();
+    match &failure.error {
+        SimulationError::Dynamics { t, error } => {
+            assert!(
+                matches!(
+                    error,
+                    KinematicsError::LegSingular { .. } | KinematicsError::Unreachable { .. }
+                ),
+                "{error:?}"
+            );
+            assert!(*t > 0.0 && failure.trajectory.len() > 1);
+            let last = failure.trajectory.len() - 1;
+            // Every kept sample has every elbow in its working mode.
+            let modes = m
+                .working_modes(
+                    &failure.trajectory.pose[last],
+                    &failure.trajectory.actuated[last],
+                )
+                .unwrap();
+            assert_eq!(modes, [1, 1, 1]);
+        }
+        other => panic!("{other:?}"),
+    }
+
+    // A PRR slider leaves its rail's range.
+    let p = Mechanism::reference_prr();
+    let hold = |_t: f64, _x: &Pose, _v: &Vec3| Ok::<_, ForceError>(Vec3::zeros());
+    let s = SimulationSettings {
+        duration: 2.0,
+        force_sampling: ForceSampling::ZeroOrderHold,
+        ..Default::default()
+    };
+    let failure = match p.simulate(&p.home_pose(), &Vec3::new(80.0, 0.0, 0.0), hold, &s) {
+        Ok(r) => panic!("ran through: {} samples", r.len()),
+        Err(f) => f,
+    };
+    assert!(
+        matches!(
+            failure.error,
+            SimulationError::OutsideRange {
+                kind: "PRR",
+                what: "slider position",
+                ..
+            } | SimulationError::Dynamics { .. }
+        ),
+        "{}",
+        failure.error
+    );
+
+    // Settings.
+    for s in [
+        SimulationSettings {
+            dt: 0.0,
+            ..Default::default()
+        },
+        SimulationSettings {
+            duration: f64::NAN,
+            ..Default::default()
+        },
+        SimulationSettings {
+            form: rpr3_core::simulate::Form::Kkt,
+            ..Default::default()
+        },
+    ] {
+        let e = m.simulate(&x0, &v0, free, &s).unwrap_err();
+        assert!(
+            matches!(e.error, SimulationError::InvalidSettings { .. }),
+            "{}",
+            e.error
+        );
+        assert!(e.trajectory.is_empty());
+    }
+    let e = m
+        .simulate(
+            &Pose::new(1e6, 0.0, 0.0),
+            &v0,
+            free,
+            &SimulationSettings::default(),
+        )
+        .unwrap_err();
+    assert!(
+        matches!(
+            e.error,
+            SimulationError::InitialState(KinematicsError::Unreachable { .. })
+        ),
+        "{}",
+        e.error
+    );
+}

@@ -1489,6 +1489,20 @@ proptest! {
         checked("Mechanism::kinetic_energy", md.kinetic_energy(&x, &v));
         checked("Mechanism::potential_energy", md.potential_energy(&x));
         checked("Mechanism::dissipation", md.dissipation(&x, &v));
+        // A short run from the drawn state under a drawn constant effort (any outcome typed).
+        let settings = rpr3_core::SimulationSettings { duration: 0.01 * n as f64, dt: 1e-3, ..Default::default() };
+        let effort = |_t: f64, _x: &Pose, _v: &Vec3| Ok::<_, rpr3_core::ForceError>(q);
+        match md.simulate(&x, &v, effort, &settings) {
+            Ok(tr) => {
+                value("FamilyTrajectory::len", tr.len());
+                value("FamilyTrajectory::is_empty", tr.is_empty());
+                debug_finite("Mechanism::simulate", &tr);
+            }
+            Err(f) => {
+                debug_finite("Mechanism::simulate", &f.trajectory);
+                hit("Mechanism::simulate");
+            }
+        }
         value("MechanismInertia::default_for", MechanismInertia::default_for(m.legs()));
         value("MechanismInertia::leg_default", MechanismInertia::leg_default(&m.legs()[0].kind));
         value("MechanismInertia::rpr_leg", MechanismInertia::rpr_leg(&rpr3_core::LegParameters::default()));

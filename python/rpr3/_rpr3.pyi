@@ -1051,6 +1051,38 @@ class Mechanism:
         a type-1 or type-2 singularity (no τ gives every acceleration there), NoSolutionError,
         DegenerateLegError (the row named in a batch).
         """
+    def simulate(
+        self,
+        x0: _ArrayLike,
+        xd0: _ArrayLike,
+        tau: _ArrayLike | Callable[[float, _F64, _F64], _ArrayLike] | None = None,
+        duration: float = 1.0,
+        dt: float = 0.001,
+        method: Literal["rk4", "dopri5"] = "rk4",
+        *,
+        rtol: float = 1e-09,
+        atol: float = 1e-12,
+        enforce_limits: bool = True,
+        hold: bool = False,
+        wrench: _ArrayLike | None = None,
+    ) -> _FamilyTrajectory:
+        """Simulate from ``x0``, ``xd0`` for ``duration`` under the actuated efforts ``tau``,
+        recording every ``dt`` (docs/model.md §12). ``tau``: a callable ``(t, x, xd) -> (3,)``
+        (called at every integrator stage, or once per step with ``hold=True``), a constant (3,)
+        array, or an (N, 3) array of samples held over each step; None: no effort.
+        ``method``: "rk4" (fixed step dt) or "dopri5" (``rtol``/``atol``, adaptive between
+        output times). ``enforce_limits``: stop when a leg leaves its range. ``wrench``: a
+        constant platform wrench.
+
+        Returns a dict of arrays, one row per sample: ``t`` (N,), ``pose``, ``velocity``,
+        ``acceleration``, ``actuated``, ``actuated_rates``, ``effort`` (N, 3),
+        ``kinetic_energy``, ``potential_energy``, ``dissipation`` (N,). A run that cannot go on
+        raises WorkspaceError (a leg left its range) or SimulationError (a leg at its type-1
+        singularity or the edge of its reach — an RRR elbow never flips silently —, a
+        non-finite state, an integrator failure), with the samples so far (that dict) in the
+        exception's ``trajectory`` and the time in ``time``; ValueError for a bad argument,
+        naming it. An exception raised by the ``tau`` callable propagates unchanged.
+        """
     def mass_matrix(self, x: _ArrayLike) -> _F64:
         """The mass matrix M(x) of the minimal form, symmetric positive definite: (3,) → (3, 3),
         (N, 3) → (N, 3, 3). Raises ValueError for a bad ``x``; NoSolutionError,
@@ -1075,6 +1107,18 @@ class Mechanism:
         """The power the joints' viscous friction dissipates (≥ 0): (3,) → float, (N, 3) →
         (N,). Raises as ``kinetic_energy``.
         """
+
+class _FamilyTrajectory(TypedDict):
+    t: _F64
+    pose: _F64
+    velocity: _F64
+    acceleration: _F64
+    actuated: _F64
+    actuated_rates: _F64
+    effort: _F64
+    kinetic_energy: _F64
+    potential_energy: _F64
+    dissipation: _F64
 
 class _LinkInertia(TypedDict):
     mass: float

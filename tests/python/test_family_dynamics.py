@@ -141,3 +141,34 @@ def test_inertia_round_trips_and_bad_entries_name_themselves():
         m.forward_dynamics(x, np.zeros(3), [np.inf, 0.0, 0.0])
     with pytest.raises(ValueError, match="form"):
         m.forward_dynamics(x, np.zeros(3), np.zeros(3), "quasi")
+
+
+def test_simulate_runs_every_member_and_reports_where_a_leg_cannot_follow():
+    for name in FILES:
+        m = rpr3.Mechanism.from_file(ROBOTS / name)
+        x0 = m.home_pose + [0.01 * m.length_scale, 0.0, 0.05]
+        run = m.simulate(x0, np.zeros(3), duration=0.5)
+        assert run["pose"].shape == (501, 3) and run["t"][-1] == pytest.approx(0.5)
+        # With no effort, no gravity and no friction the energy stays put.
+        e = run["kinetic_energy"] + run["potential_energy"]
+        assert np.ptp(e) <= 1e-10 * max(abs(e).max(), 1e-300) + 1e-300
+        # A held constant effort gives the same run as a callable returning it (bit for bit).
+        tau = np.array([1.0, -0.5, 0.2]) * m.length_scale
+        held = m.simulate(x0, np.zeros(3), tau, duration=0.05)
+        called = m.simulate(x0, np.zeros(3), lambda t, x, xd: tau, duration=0.05, hold=True)
+        np.testing.assert_array_equal(held["pose"], called["pose"])
+        adaptive = m.simulate(x0, np.zeros(3), tau, duration=0.05, method="dopri5")
+        np.testing.assert_allclose(adaptive["pose"], held["pose"], rtol=1e-8, atol=1e-9)
+    # Thrown out of its workspace, a 3-RRR stops with the samples before it.
+    m = rpr3.Mechanism.reference_rrr()
+    with pytest.raises((rpr3.SimulationError, rpr3.WorkspaceError)) as e:
+        m.simulate(m.home_pose, [100.0, 0.0, 0.0], duration=2.0)
+    tr = e.value.trajectory
+    assert 1 < len(tr["t"]) < 2001 and 0 < e.value.time < 2.0
+    assert (np.abs(m.type1_measures(tr["pose"])) > 0).all()
+    with pytest.raises(ValueError, match="method"):
+        m.simulate(m.home_pose, np.zeros(3), method="euler")
+    with pytest.raises(ValueError, match="xd0"):
+        m.simulate(m.home_pose, [np.nan, 0.0, 0.0])
+    with pytest.raises(ZeroDivisionError):
+        m.simulate(m.home_pose, np.zeros(3), lambda t, x, xd: 1 / 0)

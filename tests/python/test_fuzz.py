@@ -956,6 +956,11 @@ modes_like = st.one_of(
     weird_arrays(),
     JUNK,
 )
+def _constant_effort(t, x, xd):
+    """A picklable effort law for ``Mechanism.simulate``."""
+    return [0.0, 1.0, 2.0]
+
+
 INERTIA_LIKE = st.one_of(
     st.builds(
         lambda g, m: {"gravity": (g, -9.81), "platform": {"mass": m, "inertia": m}},
@@ -1048,6 +1053,19 @@ for mech in ["mechanism", "mechanism_mixed"]:
     for m in ["kinetic_energy", "dissipation"]:
         target(f"@{mech}.{m}", st.tuples(P(), V()))
     target(f"@{mech}.with_inertia", st.tuples(INERTIA_LIKE))
+    target(
+        f"@{mech}.simulate",
+        args(
+            P(),
+            V(),
+            st.one_of(st.none(), V(), weird_arrays(), st.just(_constant_effort)),
+            st.one_of(st.floats(0.0, 0.05), real_or_junk),
+            st.one_of(st.floats(1e-3, 1e-2), real_or_junk),
+            st.sampled_from(["rk4", "dopri5", "euler"]),
+            min_args=2,
+        ),
+        kw(enforce_limits=bools, hold=bools, wrench=V()),
+    )
     target(f"@{mech}.reachable_orientations", st.tuples(POINT))
     target(
         f"@{mech}.reachable_orientations_sampled",

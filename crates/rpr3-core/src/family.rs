@@ -41,7 +41,9 @@ use std::f64::consts::{PI, TAU};
 
 mod dynamics;
 mod kkt;
+mod simulate;
 pub use dynamics::{FamilyDynamics, MechanismInertia};
+pub use simulate::{FamilySimulationFailure, FamilyTrajectory};
 
 /// A member of the planar 3-DOF parallel family: three legs of any kinds ([`Leg`]) holding
 /// one platform. Validated once by [`Mechanism::new`]; immutable.

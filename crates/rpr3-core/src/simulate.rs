@@ -283,6 +283,25 @@ pub enum SimulationError {
         /// Stroke upper bound.
         max: f64,
     },
+    /// A leg of a member of the family ([`crate::family::Mechanism::simulate`]) left its
+    /// range: an RPR leg's stroke, an RRR leg's range of angles, a PRR leg's rail.
+    #[error("at t = {t:.6}: leg {} ({kind}) {what} {value:.6} left its range [{min}, {max}]", .leg + 1)]
+    OutsideRange {
+        /// When.
+        t: f64,
+        /// The leg's index (0-based; its message counts legs from 1).
+        leg: usize,
+        /// Its kind (`RPR`, `RRR`, `PRR`).
+        kind: &'static str,
+        /// What its coordinate is (`length`, `angle`, `slider position`).
+        what: &'static str,
+        /// The value.
+        value: f64,
+        /// The range's lower bound.
+        min: f64,
+        /// The range's upper bound.
+        max: f64,
+    },
     /// The dynamics failed (a leg reached zero length, a singularity in the quasi form).
     #[error("at t = {t:.6}: {error}")]
     Dynamics {
@@ -735,7 +754,7 @@ fn written_into(
 
 /// The number of steps the settings ask for, after the check of every setting (before
 /// anything is allocated).
-fn checked_steps(settings: &SimulationSettings) -> Result<usize, SimulationError> {
+pub(crate) fn checked_steps(settings: &SimulationSettings) -> Result<usize, SimulationError> {
     let bad = |setting: &'static str, reason: String| SimulationError::InvalidSettings {
         setting,
         reason,

@@ -271,9 +271,28 @@ pub fn ident(py: Python<'_>, e: core::ident::IdentError) -> PyErr {
 /// length → `WorkspaceError`; the rest → `SimulationError`. The exception carries
 /// `trajectory` (the samples so far) and `time`.
 pub fn simulation(py: Python<'_>, f: core::SimulationFailure) -> PyErr {
-    use core::SimulationError as E;
     let msg = f.to_string();
-    let (err, t) = match &f.error {
+    let trajectory = Py::new(
+        py,
+        PyTrajectory {
+            inner: f.trajectory,
+        },
+    )
+    .ok()
+    .map(|t| t.into_any());
+    simulation_error(py, &f.error, msg, trajectory)
+}
+
+/// [`simulation`]'s exception for `error` (message `msg`), carrying `trajectory` (any Python
+/// object: a `Trajectory`, a member's dict of arrays) and `time`.
+pub fn simulation_error(
+    py: Python<'_>,
+    error: &core::SimulationError,
+    msg: String,
+    trajectory: Option<Py<PyAny>>,
+) -> PyErr {
+    use core::SimulationError as E;
+    let (err, t) = match error {
         E::InvalidSettings { .. } => return value(msg),
         E::InitialState(e) => {
             let e2 = kin(e.clone());
@@ -283,7 +302,9 @@ pub fn simulation(py: Python<'_>, f: core::SimulationFailure) -> PyErr {
                 e2
             };
         }
-        E::OutsideStroke { t, .. } => (WorkspaceError::new_err(msg), *t),
+        E::OutsideStroke { t, .. } | E::OutsideRange { t, .. } => {
+            (WorkspaceError::new_err(msg), *t)
+        }
         E::Dynamics {
             t,
             error: KinematicsError::DegenerateLeg { .. },
@@ -296,16 +317,7 @@ pub fn simulation(py: Python<'_>, f: core::SimulationFailure) -> PyErr {
         _ => (SimulationError::new_err(msg), f64::NAN),
     };
     let v = err.value(py);
-    let _ = v.setattr(
-        "trajectory",
-        Py::new(
-            py,
-            PyTrajectory {
-                inner: f.trajectory,
-            },
-        )
-        .ok(),
-    );
+    let _ = v.setattr("trajectory", trajectory);
     let _ = v.setattr("time", t);
     err
 }

@@ -2,16 +2,19 @@
 //! form `M(x) ẍ + h(x, ẋ) = Jᵀ τ`, forward and inverse dynamics, energies, and the mass
 //! properties as a dict. No mechanics here.
 
-use crate::convert::{Arr, per_state, vec3_arg, vec3_out};
+use crate::convert::{Arr, per_state, rows_array, rows3, scalars_array, vec3, vec3_arg, vec3_out};
 use crate::errors::{kin, value};
 use crate::family::PyMechanism;
 use crate::robot::wrench_or_zero;
+use crate::simulate::{adaptive, call_force, defaults, method_arg};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rpr3_core::family::MechanismInertia;
+use rpr3_core::family::{FamilyTrajectory, MechanismInertia};
 use rpr3_core::leg::{LegInertia, LinkInertia};
-use rpr3_core::{KinematicsError, Vec2};
+use rpr3_core::reference::HeldForces;
+use rpr3_core::simulate::{ForceSampling, SimulationSettings};
+use rpr3_core::{KinematicsError, Pose, Vec2, Vec3};
 
 /// The core's argument names → the Python ones (as the kinematics bindings do).
 fn renamed(e: KinematicsError) -> KinematicsError {
@@ -292,6 +295,94 @@ impl PyMechanism {
         .into_py(py)
     }
 
+    /// Simulate from ``x0``, ``xd0`` for ``duration`` under the actuated efforts ``tau``,
+    /// recording every ``dt`` (docs/model.md §12). ``tau``: a callable ``(t, x, xd) -> (3,)``
+    /// (called at every integrator stage, or once per step with ``hold=True``), a constant (3,)
+    /// array, or an (N, 3) array of samples held over each step; None: no effort.
+    /// ``method``: "rk4" (fixed step dt) or "dopri5" (``rtol``/``atol``, adaptive between
+    /// output times). ``enforce_limits``: stop when a leg leaves its range. ``wrench``: a
+    /// constant platform wrench.
+    ///
+    /// Returns a dict of arrays, one row per sample: ``t`` (N,), ``pose``, ``velocity``,
+    /// ``acceleration``, ``actuated``, ``actuated_rates``, ``effort`` (N, 3),
+    /// ``kinetic_energy``, ``potential_energy``, ``dissipation`` (N,). A run that cannot go on
+    /// raises WorkspaceError (a leg left its range) or SimulationError (a leg at its type-1
+    /// singularity or the edge of its reach — an RRR elbow never flips silently —, a
+    /// non-finite state, an integrator failure), with the samples so far (that dict) in the
+    /// exception's ``trajectory`` and the time in ``time``; ValueError for a bad argument,
+    /// naming it. An exception raised by the ``tau`` callable propagates unchanged.
+    #[pyo3(signature = (x0, xd0, tau=None, duration=defaults().duration, dt=defaults().dt, method="rk4", *, rtol=adaptive().rtol, atol=adaptive().atol, enforce_limits=defaults().enforce_strokes, hold=false, wrench=None), text_signature = "($self, x0, xd0, tau=None, duration=1.0, dt=0.001, method='rk4', *, rtol=1e-09, atol=1e-12, enforce_limits=True, hold=False, wrench=None)")]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        x0: Arr<'py>,
+        xd0: Arr<'py>,
+        tau: Option<Bound<'py, PyAny>>,
+        duration: f64,
+        dt: f64,
+        method: &str,
+        rtol: f64,
+        atol: f64,
+        enforce_limits: bool,
+        hold: bool,
+        wrench: Option<Arr<'py>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let x0 = vec3(&x0, "x0")?;
+        let v0 = vec3(&xd0, "xd0")?;
+        let mut settings = SimulationSettings {
+            dt,
+            duration,
+            method: method_arg(method, rtol, atol)?,
+            enforce_strokes: enforce_limits,
+            force_sampling: if hold {
+                ForceSampling::ZeroOrderHold
+            } else {
+                ForceSampling::Continuous
+            },
+            wrench: wrench_or_zero(wrench.as_ref())?,
+            ..defaults()
+        };
+        rpr3_core::reference::output_steps(duration, dt).map_err(crate::errors::held)?;
+        let m = &self.inner;
+        let mut err: Option<PyErr> = None;
+        let result = match tau {
+            Some(f) if f.is_callable() => {
+                let law = |t: f64, x: &Pose, v: &Vec3| call_force(py, &f, "tau", t, x, v, &mut err);
+                m.simulate(&x0, &v0, law, &settings)
+            }
+            other => {
+                let law = match &other {
+                    None => HeldForces::constant(Vec3::zeros()),
+                    Some(obj) => {
+                        let a: Arr<'py> = obj.extract().map_err(|_| {
+                            value("tau must be a callable, a (3,) array or an (N, 3) array")
+                        })?;
+                        let f = rows3(&a, "tau")?;
+                        if f.batch {
+                            HeldForces::new(f.rows, dt, duration).map_err(crate::errors::held)?
+                        } else {
+                            HeldForces::constant(f.rows[0])
+                        }
+                    }
+                };
+                settings.force_sampling = ForceSampling::ZeroOrderHold;
+                py.detach(|| m.simulate(&x0, &v0, law, &settings))
+            }
+        };
+        if let Some(e) = err {
+            return Err(e);
+        }
+        match result {
+            Ok(tr) => trajectory_dict(py, &tr),
+            Err(f) => {
+                let msg = f.to_string();
+                let tr = trajectory_dict(py, &f.trajectory)?.into_any().unbind();
+                Err(crate::errors::simulation_error(py, &f.error, msg, Some(tr)))
+            }
+        }
+    }
+
     /// The power the joints' viscous friction dissipates (≥ 0): (3,) → float, (N, 3) →
     /// (N,). Raises as ``kinetic_energy``.
     fn dissipation<'py>(
@@ -332,4 +423,28 @@ fn force_name(e: KinematicsError) -> KinematicsError {
         },
         other => other,
     }
+}
+
+/// A member's run as a dict of arrays (see `Mechanism.simulate`).
+fn trajectory_dict<'py>(py: Python<'py>, t: &FamilyTrajectory) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t", scalars_array(py, &t.t))?;
+    for (k, v) in [
+        ("pose", &t.pose),
+        ("velocity", &t.velocity),
+        ("acceleration", &t.acceleration),
+        ("actuated", &t.actuated),
+        ("actuated_rates", &t.actuated_rates),
+        ("effort", &t.effort),
+    ] {
+        d.set_item(k, rows_array(py, v))?;
+    }
+    for (k, v) in [
+        ("kinetic_energy", &t.kinetic_energy),
+        ("potential_energy", &t.potential_energy),
+        ("dissipation", &t.dissipation),
+    ] {
+        d.set_item(k, scalars_array(py, v))?;
+    }
+    Ok(d)
 }

@@ -11,12 +11,12 @@ use rpr3_core::reference::HeldForces;
 use rpr3_core::{ForceError, Pose, Vec3};
 
 /// The core's default settings of a run, whose fields are `rpr3.simulate`'s defaults.
-fn defaults() -> core::SimulationSettings {
+pub(crate) fn defaults() -> core::SimulationSettings {
     core::SimulationSettings::default()
 }
 
 /// The core's default tolerances of the adaptive integrator.
-fn adaptive() -> core::integrate::AdaptiveSettings {
+pub(crate) fn adaptive() -> core::integrate::AdaptiveSettings {
     core::integrate::AdaptiveSettings::default()
 }
 
@@ -193,19 +193,7 @@ pub fn simulate<'py>(
 ) -> PyResult<PyTrajectory> {
     let x0 = vec3(&pose0, "pose0")?;
     let v0 = vec3(&velocity0, "velocity0")?;
-    let method = match method {
-        "rk4" => core::Method::Rk4,
-        "dopri5" => core::Method::DormandPrince(core::integrate::AdaptiveSettings {
-            rtol,
-            atol,
-            ..Default::default()
-        }),
-        m => {
-            return Err(value(format!(
-                "method must be \"rk4\" or \"dopri5\", got {m:?}"
-            )));
-        }
-    };
+    let method = method_arg(method, rtol, atol)?;
     let form = match form {
         "minimal" => core::Form::Minimal,
         "kkt" => core::Form::Kkt,
@@ -261,32 +249,7 @@ pub fn simulate<'py>(
         }
         Some(f) if f.is_callable() => {
             let mut err: Option<PyErr> = None;
-            let law = |t: f64, x: &Pose, v: &Vec3| -> Result<Vec3, ForceError> {
-                let call = || -> PyResult<Vec3> {
-                    let (xa, va) = (vec3_out(py, x), vec3_out(py, v));
-                    let out = f.call1((t, xa, va))?;
-                    let a: PyArrayLike1<'_, f64, AllowTypeChange> =
-                        out.extract().map_err(|_| {
-                            value(format!(
-                                "the force callable must return 3 numbers, got {}",
-                                out.repr().map(|r| r.to_string()).unwrap_or_default()
-                            ))
-                        })?;
-                    let a = a.as_array();
-                    if a.len() != 3 {
-                        return Err(value(format!(
-                            "the force callable must return shape (3,), got ({},)",
-                            a.len()
-                        )));
-                    }
-                    Ok(Vec3::new(a[0], a[1], a[2]))
-                };
-                call().map_err(|e| {
-                    let msg = e.to_string();
-                    err.get_or_insert(e);
-                    ForceError(msg)
-                })
-            };
+            let law = |t: f64, x: &Pose, v: &Vec3| call_force(py, &f, "force", t, x, v, &mut err);
             let res =
                 crate::log::simulate_logged(logger, &mut log_error, r, &x0, &v0, law, &settings);
             if let Some(e) = err {
@@ -322,5 +285,59 @@ pub fn simulate<'py>(
     match result {
         Ok(inner) => Ok(PyTrajectory { inner }),
         Err(failure) => Err(crate::errors::simulation(py, *failure)),
+    }
+}
+
+/// One call of a Python force law `f(t, x, v) -> (3,)` (`name` the argument, for messages):
+/// its value, or a [`ForceError`] with the Python exception kept in `err` (the first one), so
+/// that the run stops and the caller re-raises it unchanged.
+pub(crate) fn call_force(
+    py: Python<'_>,
+    f: &Bound<'_, PyAny>,
+    name: &str,
+    t: f64,
+    x: &Pose,
+    v: &Vec3,
+    err: &mut Option<PyErr>,
+) -> Result<Vec3, ForceError> {
+    let call = || -> PyResult<Vec3> {
+        let (xa, va) = (vec3_out(py, x), vec3_out(py, v));
+        let out = f.call1((t, xa, va))?;
+        let a: PyArrayLike1<'_, f64, AllowTypeChange> = out.extract().map_err(|_| {
+            value(format!(
+                "the {name} callable must return 3 numbers, got {}",
+                out.repr().map(|r| r.to_string()).unwrap_or_default()
+            ))
+        })?;
+        let a = a.as_array();
+        if a.len() != 3 {
+            return Err(value(format!(
+                "the {name} callable must return shape (3,), got ({},)",
+                a.len()
+            )));
+        }
+        Ok(Vec3::new(a[0], a[1], a[2]))
+    };
+    call().map_err(|e| {
+        let msg = e.to_string();
+        err.get_or_insert(e);
+        ForceError(msg)
+    })
+}
+
+/// The `method` argument (`"rk4"` or `"dopri5"` with `rtol`, `atol`).
+pub(crate) fn method_arg(method: &str, rtol: f64, atol: f64) -> PyResult<core::Method> {
+    match method {
+        "rk4" => Ok(core::Method::Rk4),
+        "dopri5" => Ok(core::Method::DormandPrince(
+            core::integrate::AdaptiveSettings {
+                rtol,
+                atol,
+                ..Default::default()
+            },
+        )),
+        m => Err(value(format!(
+            "method must be \"rk4\" or \"dopri5\", got {m:?}"
+        ))),
     }
 }
