@@ -956,6 +956,8 @@ modes_like = st.one_of(
     weird_arrays(),
     JUNK,
 )
+
+
 def _constant_effort(t, x, xd):
     """A picklable effort law for ``Mechanism.simulate``."""
     return [0.0, 1.0, 2.0]
