@@ -556,3 +556,96 @@ fn simulate_keeps_energy_and_stops_where_a_leg_cannot_follow() {
         e.error
     );
 }
+
+/// The computed-torque controllers on members (the 3-RPR's, written once over
+/// `ControlModel`): with the exact model, the error obeys `ë + K_v ė + K_p e = 0` — in the pose
+/// (operational space) or in the actuated coordinates (joint space) — so from an initial error
+/// and at rest it follows the closed form `e(t) = e₀ (r₂ e^{r₁t} − r₁ e^{r₂t})/(r₂ − r₁)`
+/// (`r₁, r₂` the roots of `s² + K_v s + K_p`), written here; PD plus gravity brings a member
+/// in a vertical plane to rest at its set point.
+#[test]
+fn computed_torque_on_members_follows_the_closed_form_error() {
+    use rpr3_core::control::{Gains, JointComputedTorque, OperationalComputedTorque, PdGravity};
+    use rpr3_core::reference::Constant;
+    use rpr3_core::simulate::SimulationSettings;
+    let (kp, kv) = (20.0_f64, 10.0_f64);
+    let disc = (kv * kv - 4.0 * kp).sqrt();
+    let (r1, r2) = ((-kv + disc) / 2.0, (-kv - disc) / 2.0);
+    let closed = |e0: f64, t: f64| e0 * (r2 * (r1 * t).exp() - r1 * (r2 * t).exp()) / (r2 - r1);
+    let gains = Gains {
+        kp: rpr3_core::Mat3::identity() * kp,
+        kv: rpr3_core::Mat3::identity() * kv,
+    };
+    let mut rng = Lcg(41);
+    for (name, m) in members() {
+        let m = with_physics(m, &mut rng, true);
+        let l = m.length_scale();
+        let target = m.home_pose();
+        let x0 = target + Pose::new(0.02 * l, -0.015 * l, 0.05);
+        let settings = SimulationSettings {
+            duration: 1.0,
+            ..Default::default()
+        };
+        // Operational space: the pose error.
+        let ct = OperationalComputedTorque {
+            model: m.clone(),
+            reference: Constant(target),
+            gains,
+        };
+        let run = m.simulate(&x0, &Vec3::zeros(), ct, &settings).unwrap();
+        for k in [250, 500, 1000] {
+            let t = run.t[k];
+            let e = run.pose[k] - target;
+            let want = (x0 - target).map(|e0| closed(e0, t));
+            assert!(
+                (e - want).norm() <= 1e-7 * (x0 - target).norm(),
+                "{name} operational at t = {t}: {e} vs {want}"
+            );
+        }
+        // Joint space: the actuated coordinates' error.
+        let ct = JointComputedTorque {
+            model: m.clone(),
+            reference: Constant(target),
+            gains,
+        };
+        let run = m.simulate(&x0, &Vec3::zeros(), ct, &settings).unwrap();
+        let (q_d, q0) = (
+            m.inverse_kinematics(&target).unwrap(),
+            m.inverse_kinematics(&x0).unwrap(),
+        );
+        for k in [250, 500, 1000] {
+            let t = run.t[k];
+            let e = run.actuated[k] - q_d;
+            let want = (q0 - q_d).map(|e0| closed(e0, t));
+            assert!(
+                (e - want).norm() <= 1e-7 * (q0 - q_d).norm(),
+                "{name} joint at t = {t}: {e} vs {want}"
+            );
+        }
+        // PD plus gravity, each leg's gains scaled by its row of J (a torque per radian for an
+        // RRR leg): at rest near the set point after 10 s.
+        let mass = m.mass_matrix(&target).unwrap()[(0, 0)];
+        let j = m.jacobian(&target).unwrap();
+        let per_leg = Vec3::from_fn(|i, _| mass / j.row(i).fixed_columns::<2>(0).norm_squared());
+        let pd = PdGravity {
+            model: m.clone(),
+            reference: Constant(target),
+            gains: Gains {
+                kp: rpr3_core::Mat3::from_diagonal(&(per_leg * 400.0)),
+                kv: rpr3_core::Mat3::from_diagonal(&(per_leg * 40.0)),
+            },
+            feedforward: false,
+        };
+        let s = SimulationSettings {
+            duration: 10.0,
+            ..Default::default()
+        };
+        let run = m.simulate(&x0, &Vec3::zeros(), pd, &s).unwrap();
+        let last = run.len() - 1;
+        assert!(
+            (run.pose[last] - target).norm() <= 1e-3 * (x0 - target).norm(),
+            "{name} PD+gravity: {}",
+            run.pose[last] - target
+        );
+    }
+}

@@ -1055,7 +1055,12 @@ class Mechanism:
         self,
         x0: _ArrayLike,
         xd0: _ArrayLike,
-        tau: _ArrayLike | Callable[[float, _F64, _F64], _ArrayLike] | None = None,
+        tau: JointComputedTorque
+        | OperationalComputedTorque
+        | PdGravity
+        | _ArrayLike
+        | Callable[[float, _F64, _F64], _ArrayLike]
+        | None = None,
         duration: float = 1.0,
         dt: float = 0.001,
         method: Literal["rk4", "dopri5"] = "rk4",
@@ -1067,9 +1072,12 @@ class Mechanism:
         wrench: _ArrayLike | None = None,
     ) -> _FamilyTrajectory:
         """Simulate from ``x0``, ``xd0`` for ``duration`` under the actuated efforts ``tau``,
-        recording every ``dt`` (docs/model.md §12). ``tau``: a callable ``(t, x, xd) -> (3,)``
-        (called at every integrator stage, or once per step with ``hold=True``), a constant (3,)
-        array, or an (N, 3) array of samples held over each step; None: no effort.
+        recording every ``dt`` (docs/model.md §12). ``tau``: a built-in controller
+        (``JointComputedTorque``, ``OperationalComputedTorque``, ``PdGravity`` whose ``model`` is a
+        Mechanism with this one's leg kinds: the loop runs in Rust), a callable
+        ``(t, x, xd) -> (3,)`` (called at every integrator stage, or once per step with
+        ``hold=True``), a constant (3,) array, or an (N, 3) array of samples held over each
+        step; None: no effort.
         ``method``: "rk4" (fixed step dt) or "dopri5" (``rtol``/``atol``, adaptive between
         output times). ``enforce_limits``: stop when a leg leaves its range. ``wrench``: a
         constant platform wrench.
@@ -1431,12 +1439,12 @@ class JointComputedTorque:
 
     def __new__(
         cls,
-        model: Robot,
+        model: Robot | Mechanism,
         reference: _ReferenceLike,
         kp: _GainLike | None = None,
         kv: _GainLike | None = None,
     ) -> JointComputedTorque:
-        """``model``: the controller's robot (may differ from the simulated plant); ``reference``:
+        """``model``: the controller's robot, a Robot or a Mechanism with the plant's leg kinds (may differ from the simulated plant otherwise); ``reference``:
         an rpr3.Reference, a callable t -> pose or a (3,) pose; ``kp`` [1/s²], ``kv`` [1/s]: a
         number, (3,) or (3, 3) (defaults 20 and 10). Raises ValueError for a bad gain or
         reference.
@@ -1457,12 +1465,12 @@ class OperationalComputedTorque:
 
     def __new__(
         cls,
-        model: Robot,
+        model: Robot | Mechanism,
         reference: _ReferenceLike,
         kp: _GainLike | None = None,
         kv: _GainLike | None = None,
     ) -> OperationalComputedTorque:
-        """``model``: the controller's robot (may differ from the simulated plant); ``reference``:
+        """``model``: the controller's robot, a Robot or a Mechanism with the plant's leg kinds (may differ from the simulated plant otherwise); ``reference``:
         an rpr3.Reference, a callable t -> pose or a (3,) pose; ``kp`` [1/s²], ``kv`` [1/s]: a
         number, (3,) or (3, 3) (defaults 20 and 10). Raises ValueError for a bad gain or
         reference.
@@ -1482,13 +1490,13 @@ class PdGravity:
 
     def __new__(
         cls,
-        model: Robot,
+        model: Robot | Mechanism,
         reference: _ReferenceLike,
         kp: _GainLike | None = None,
         kv: _GainLike | None = None,
         feedforward: bool = False,
     ) -> PdGravity:
-        """``model``: the controller's robot (may differ from the simulated plant); ``reference``:
+        """``model``: the controller's robot, a Robot or a Mechanism with the plant's leg kinds (may differ from the simulated plant otherwise); ``reference``:
         an rpr3.Reference, a callable t -> pose or a (3,) pose; ``kp`` [1/s²], ``kv`` [1/s]: a
         number, (3,) or (3, 3) (defaults 20 and 10). ``feedforward``: add the reference's inverse
         dynamics. Raises ValueError for a bad gain or reference.

@@ -172,3 +172,33 @@ def test_simulate_runs_every_member_and_reports_where_a_leg_cannot_follow():
         m.simulate(m.home_pose, [np.nan, 0.0, 0.0])
     with pytest.raises(ZeroDivisionError):
         m.simulate(m.home_pose, np.zeros(3), lambda t, x, xd: 1 / 0)
+
+
+def test_builtin_controllers_drive_a_member():
+    """The 3-RPR's controllers take a Mechanism as their model and run inside
+    Mechanism.simulate: operational computed torque with the exact model leaves the closed-form
+    error e(t) = e0 (r2 e^{r1 t} − r1 e^{r2 t})/(r2 − r1) of ë + 10 ė + 20 e = 0."""
+    m = rpr3.Mechanism.from_file(ROBOTS / "3rrr-kotlarski.toml")
+    target = m.home_pose
+    x0 = target + np.array([0.01, -0.008, 0.05])
+    ref = rpr3.Reference.constant(target)
+    run = m.simulate(x0, np.zeros(3), rpr3.OperationalComputedTorque(m, ref), duration=1.0)
+    r1, r2 = np.roots([1.0, 10.0, 20.0])
+    t = run["t"][[250, 500, 1000]]
+    want = np.outer((r2 * np.exp(r1 * t) - r1 * np.exp(r2 * t)) / (r2 - r1), x0 - target)
+    np.testing.assert_allclose(run["pose"][[250, 500, 1000]] - target, want, atol=1e-9)
+    # The Python callable route gives the same run.
+    ct = rpr3.OperationalComputedTorque(m, ref)
+    called = m.simulate(x0, np.zeros(3), lambda t, x, xd: ct(t, x, xd), duration=0.05)
+    np.testing.assert_allclose(called["pose"], run["pose"][:51], rtol=0, atol=1e-15)
+    for law in (rpr3.JointComputedTorque, rpr3.PdGravity):
+        out = m.simulate(x0, np.zeros(3), law(m, ref), duration=0.2)
+        assert np.isfinite(out["pose"]).all()
+    # A controller whose model has other legs is refused, for either plant.
+    robot = rpr3.Robot.reference()
+    with pytest.raises(ValueError, match="RPR-RPR-RPR"):
+        m.simulate(x0, np.zeros(3), rpr3.OperationalComputedTorque(robot, ref))
+    with pytest.raises(ValueError, match="RRR-RRR-RRR"):
+        rpr3.simulate(robot, robot.home_pose, np.zeros(3), rpr3.PdGravity(m, ref))
+    with pytest.raises(ValueError, match="model"):
+        rpr3.PdGravity("robot", ref)

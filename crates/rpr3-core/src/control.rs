@@ -7,9 +7,13 @@
 //! Each controller holds its own model of the robot (which may differ from the plant's: a
 //! mismatch study), a [`Reference`] and gains; it maps the measured state `(t, x, ẋ)` to the
 //! actuator forces `τ` and implements [`ForceLaw`], so it is the force of
-//! [`crate::simulate()`].
+//! [`crate::simulate()`] and of [`Mechanism::simulate`]. The computed-torque and PD
+//! controllers are written once over [`ControlModel`], which the 3-RPR [`Robot`] and every
+//! member of the family ([`Mechanism`]: actuated angles, slider positions) implement; the
+//! actuator-limited controller is the 3-RPR's (its stroke prediction reads leg lengths).
 
-use crate::error::ControlError;
+use crate::error::{ControlError, KinematicsError};
+use crate::family::Mechanism;
 use crate::math::{Mat3, Pose, Vec3};
 use crate::qp::{self, QpFailure};
 use crate::reference::{RefSample, Reference};
@@ -46,6 +50,129 @@ impl From<ControlError> for ForceError {
     }
 }
 
+/// What a controller reads of its model: the 3-RPR [`Robot`] and every member of the family
+/// ([`crate::family::Mechanism`]) implement it, so that the computed-torque and PD controllers
+/// are written once for both (the actuated coordinates are the leg lengths of a 3-RPR, the
+/// base angles of an RRR leg, the slider positions of a PRR leg).
+pub trait ControlModel {
+    /// The actuated coordinates `q` and `J = ∂q/∂x` at `pose`.
+    fn actuated_and_jacobian(&self, pose: &Pose) -> Result<(Vec3, Mat3), KinematicsError>;
+    /// `q`, `J` and `J̇ẋ` (the actuated accelerations at `ẍ = 0`) at `(pose, velocity)`.
+    fn kinematic_terms(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+    ) -> Result<(Vec3, Mat3, Vec3), KinematicsError>;
+    /// [`Self::kinematic_terms`] and the minimal form's `M` and `h` (no wrench).
+    fn dynamic_terms(&self, pose: &Pose, velocity: &Vec3) -> Result<DynamicTerms, KinematicsError>;
+    /// The model's unit-free measure of how close `J` (at `pose`) is to singular, in `[0, 1]`.
+    fn singularity_measure_at(&self, pose: &Pose, jacobian: &Mat3) -> f64;
+    /// Inverse dynamics `τ = J⁻ᵀ(M ẍ + h)`.
+    fn inverse_dynamics(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+        acceleration: &Vec3,
+        wrench: &Vec3,
+    ) -> Result<Vec3, KinematicsError>;
+}
+
+/// What [`ControlModel::dynamic_terms`] computes at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DynamicTerms {
+    /// `q`.
+    pub actuated: Vec3,
+    /// `J`.
+    pub jacobian: Mat3,
+    /// `J̇ẋ`.
+    pub actuated_bias: Vec3,
+    /// `M(x)`.
+    pub mass: Mat3,
+    /// `h(x, ẋ)`.
+    pub bias: Vec3,
+}
+
+impl ControlModel for Robot {
+    fn actuated_and_jacobian(&self, pose: &Pose) -> Result<(Vec3, Mat3), KinematicsError> {
+        self.lengths_and_jacobian(pose)
+    }
+    fn kinematic_terms(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+    ) -> Result<(Vec3, Mat3, Vec3), KinematicsError> {
+        // One per-state pass gives q, J_A and J̇_A.
+        let s = self.state(pose, velocity)?;
+        Ok((
+            s.lengths(),
+            s.jacobian(),
+            s.jacobian_derivative() * velocity,
+        ))
+    }
+    fn dynamic_terms(&self, pose: &Pose, velocity: &Vec3) -> Result<DynamicTerms, KinematicsError> {
+        // One per-state pass for M, h, J_A, q and J̇_A.
+        let s = self.state(pose, velocity)?;
+        let d = self.minimal_dynamics_at(&s, &Vec3::zeros());
+        Ok(DynamicTerms {
+            actuated: d.lengths,
+            jacobian: d.jacobian,
+            actuated_bias: s.jacobian_derivative() * velocity,
+            mass: d.mass,
+            bias: d.bias,
+        })
+    }
+    fn singularity_measure_at(&self, _pose: &Pose, jacobian: &Mat3) -> f64 {
+        self.singularity_measure(jacobian)
+    }
+    fn inverse_dynamics(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+        acceleration: &Vec3,
+        wrench: &Vec3,
+    ) -> Result<Vec3, KinematicsError> {
+        Robot::inverse_dynamics(self, pose, velocity, acceleration, wrench)
+    }
+}
+
+impl ControlModel for Mechanism {
+    fn actuated_and_jacobian(&self, pose: &Pose) -> Result<(Vec3, Mat3), KinematicsError> {
+        Mechanism::actuated_and_jacobian(self, pose)
+    }
+    fn kinematic_terms(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+    ) -> Result<(Vec3, Mat3, Vec3), KinematicsError> {
+        let (q, j) = Mechanism::actuated_and_jacobian(self, pose)?;
+        let bias = self.actuated_accelerations(pose, velocity, &Vec3::zeros())?;
+        Ok((q, j, bias))
+    }
+    fn dynamic_terms(&self, pose: &Pose, velocity: &Vec3) -> Result<DynamicTerms, KinematicsError> {
+        let (q, j, actuated_bias) = self.kinematic_terms(pose, velocity)?;
+        let d = self.minimal_dynamics(pose, velocity, &Vec3::zeros())?;
+        Ok(DynamicTerms {
+            actuated: q,
+            jacobian: j,
+            actuated_bias,
+            mass: d.mass,
+            bias: d.bias,
+        })
+    }
+    fn singularity_measure_at(&self, pose: &Pose, _jacobian: &Mat3) -> f64 {
+        self.type2_measure(pose).unwrap_or(0.0)
+    }
+    fn inverse_dynamics(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+        acceleration: &Vec3,
+        wrench: &Vec3,
+    ) -> Result<Vec3, KinematicsError> {
+        Mechanism::inverse_dynamics(self, pose, velocity, acceleration, wrench)
+    }
+}
+
 /// The reference sample at `t`, after checking `t` (a NaN time is an error, not a sample).
 fn reference_at<R: Reference>(reference: &R, t: f64) -> Result<RefSample, ControlError> {
     if crate::domain::check_value("t", 0, t).is_err() {
@@ -65,21 +192,18 @@ fn finite_forces(tau: Vec3) -> Result<Vec3, ControlError> {
 }
 
 /// Joint-space reference `(q_d, q̇_d, q̈_d)` of a platform reference sample.
-fn joint_reference(model: &Robot, r: &RefSample) -> Result<(Vec3, Vec3, Vec3), ControlError> {
-    // One per-state pass gives q, J_A and J̇_A.
-    let s = model.state(&r.pose, &r.velocity)?;
+fn joint_reference<M: ControlModel>(
+    model: &M,
+    r: &RefSample,
+) -> Result<(Vec3, Vec3, Vec3), ControlError> {
+    let (q, j, jd_v) = model.kinematic_terms(&r.pose, &r.velocity)?;
     crate::domain::check_vec3("reference acceleration", &r.acceleration)?;
-    let j = s.jacobian();
-    Ok((
-        s.lengths(),
-        j * r.velocity,
-        j * r.acceleration + s.jacobian_derivative() * r.velocity,
-    ))
+    Ok((q, j * r.velocity, j * r.acceleration + jd_v))
 }
 
 /// `τ = J_A⁻ᵀ·(M·ẍ_cmd + h)`: the forces that give the platform acceleration `ẍ_cmd`.
-fn forces_for(
-    model: &Robot,
+fn forces_for<M: ControlModel>(
+    model: &M,
     pose: &Pose,
     velocity: &Vec3,
     acc: &Vec3,
@@ -92,31 +216,29 @@ fn forces_for(
 /// Computed torque in joint space (report eq. 4.2, quasi-velocities `v = q̇`):
 /// `τ = SᵀB̃S (v̇_d + K_v ṽ + K_p q̃) + (SᵀB̃Ṡ + SᵀC̃S) v`, computed through the minimal form
 /// (`SᵀB̃S = J_A⁻ᵀ M J_A⁻¹`), so that with an exact model `q̃̈ + K_v q̃̇ + K_p q̃ = 0`.
-pub struct JointComputedTorque<R: Reference> {
+pub struct JointComputedTorque<R: Reference, M: ControlModel = Robot> {
     /// The controller's model.
-    pub model: Robot,
+    pub model: M,
     /// The platform reference.
     pub reference: R,
     /// Gains on the joint errors.
     pub gains: Gains,
 }
 
-impl<R: Reference> JointComputedTorque<R> {
+impl<R: Reference, M: ControlModel> JointComputedTorque<R, M> {
     /// The forces at `(t, x, ẋ)`. Errors: [`ControlError::InvalidTime`], the model's
     /// [`ControlError::Kinematics`] (bad pose or velocity, a leg of zero length),
     /// [`ControlError::Singular`] where `J_A` is singular.
     pub fn control(&self, t: f64, pose: &Pose, velocity: &Vec3) -> Result<Vec3, ControlError> {
         let r = reference_at(&self.reference, t)?;
         let (qd, qd_dot, qd_ddot) = joint_reference(&self.model, &r)?;
-        // One per-state pass for M, h, J_A, q and J̇_A; one inversion of J_A.
-        let s = self.model.state(pose, velocity)?;
-        let d = self.model.minimal_dynamics_at(&s, &Vec3::zeros());
+        // One pass for M, h, J, q and J̇ẋ; one inversion of J.
+        let d = self.model.dynamic_terms(pose, velocity)?;
         let j = d.jacobian;
         let q_dot = j * velocity;
-        let a_q = qd_ddot + self.gains.kv * (qd_dot - q_dot) + self.gains.kp * (qd - d.lengths);
-        let jd = s.jacobian_derivative();
+        let a_q = qd_ddot + self.gains.kv * (qd_dot - q_dot) + self.gains.kp * (qd - d.actuated);
         const THRESHOLD: f64 = 1e-12;
-        let measure = self.model.singularity_measure(&j);
+        let measure = self.model.singularity_measure_at(pose, &j);
         let singular = || ControlError::Singular {
             pose: [pose[0], pose[1], pose[2]],
             measure,
@@ -127,12 +249,12 @@ impl<R: Reference> JointComputedTorque<R> {
         }
         let inv = j.try_inverse().ok_or_else(singular)?;
         // ẍ = J⁻¹ (q̈ − J̇ ẋ), τ = J⁻ᵀ (M ẍ + h).
-        let acc = inv * (a_q - jd * velocity);
+        let acc = inv * (a_q - d.actuated_bias);
         finite_forces(inv.transpose() * (d.mass * acc + d.bias))
     }
 }
 
-impl<R: Reference> ForceLaw for JointComputedTorque<R> {
+impl<R: Reference, M: ControlModel> ForceLaw for JointComputedTorque<R, M> {
     fn force(&mut self, t: f64, pose: &Pose, velocity: &Vec3) -> Result<Vec3, ForceError> {
         Ok(self.control(t, pose, velocity)?)
     }
@@ -141,16 +263,16 @@ impl<R: Reference> ForceLaw for JointComputedTorque<R> {
 /// Computed torque in operational space (report §4.1.2): `F = Ω⁻¹(ẍ_d + K_v x̃̇ + K_p x̃) + h`,
 /// `τ = J_A⁻ᵀ F` (`Ω⁻¹ = M`, the task-space inertia), so that with an exact model
 /// `x̃̈ + K_v x̃̇ + K_p x̃ = 0`.
-pub struct OperationalComputedTorque<R: Reference> {
+pub struct OperationalComputedTorque<R: Reference, M: ControlModel = Robot> {
     /// The controller's model.
-    pub model: Robot,
+    pub model: M,
     /// The platform reference.
     pub reference: R,
     /// Gains on the pose errors.
     pub gains: Gains,
 }
 
-impl<R: Reference> OperationalComputedTorque<R> {
+impl<R: Reference, M: ControlModel> OperationalComputedTorque<R, M> {
     /// The commanded platform acceleration `ẍ_d + K_v x̃̇ + K_p x̃` (NaN for a NaN `t`; see
     /// [`Self::control`] for the checked forces).
     pub fn command(&self, t: f64, pose: &Pose, velocity: &Vec3) -> Vec3 {
@@ -170,7 +292,7 @@ impl<R: Reference> OperationalComputedTorque<R> {
     }
 }
 
-impl<R: Reference> ForceLaw for OperationalComputedTorque<R> {
+impl<R: Reference, M: ControlModel> ForceLaw for OperationalComputedTorque<R, M> {
     fn force(&mut self, t: f64, pose: &Pose, velocity: &Vec3) -> Result<Vec3, ForceError> {
         Ok(self.control(t, pose, velocity)?)
     }
@@ -179,9 +301,9 @@ impl<R: Reference> ForceLaw for OperationalComputedTorque<R> {
 /// The baseline: PD on the joint errors plus gravity compensation,
 /// `τ = K_p q̃ + K_v q̃̇ + J_A⁻ᵀ g(x)`, or with `feedforward` the reference's inverse dynamics
 /// instead of the gravity term, `τ = K_p q̃ + K_v q̃̇ + τ_id(x_d, ẋ_d, ẍ_d)`.
-pub struct PdGravity<R: Reference> {
+pub struct PdGravity<R: Reference, M: ControlModel = Robot> {
     /// The controller's model.
-    pub model: Robot,
+    pub model: M,
     /// The platform reference.
     pub reference: R,
     /// Gains (forces per unit joint error).
@@ -190,13 +312,13 @@ pub struct PdGravity<R: Reference> {
     pub feedforward: bool,
 }
 
-impl<R: Reference> PdGravity<R> {
+impl<R: Reference, M: ControlModel> PdGravity<R, M> {
     /// The forces at `(t, x, ẋ)`. Errors: [`ControlError::InvalidTime`], the model's
     /// [`ControlError::Kinematics`].
     pub fn control(&self, t: f64, pose: &Pose, velocity: &Vec3) -> Result<Vec3, ControlError> {
         let r = reference_at(&self.reference, t)?;
         let (qd, qd_dot, _) = joint_reference(&self.model, &r)?;
-        let (q, j) = self.model.lengths_and_jacobian(pose)?;
+        let (q, j) = self.model.actuated_and_jacobian(pose)?;
         crate::domain::check_vec3("velocity", velocity)?;
         let pd = self.gains.kp * (qd - q) + self.gains.kv * (qd_dot - j * velocity);
         let extra = if self.feedforward {
@@ -209,7 +331,7 @@ impl<R: Reference> PdGravity<R> {
     }
 }
 
-impl<R: Reference> ForceLaw for PdGravity<R> {
+impl<R: Reference, M: ControlModel> ForceLaw for PdGravity<R, M> {
     fn force(&mut self, t: f64, pose: &Pose, velocity: &Vec3) -> Result<Vec3, ForceError> {
         Ok(self.control(t, pose, velocity)?)
     }

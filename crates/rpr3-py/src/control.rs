@@ -11,7 +11,7 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rpr3_core as core;
-use rpr3_core::control::{ForceLimits, Gains};
+use rpr3_core::control::{ControlModel, DynamicTerms, ForceLimits, Gains};
 use rpr3_core::reference::{RefSample, Reference};
 use rpr3_core::{Mat3, Pose, Vec3};
 use std::sync::Mutex;
@@ -491,6 +491,82 @@ macro_rules! controller_common {
     };
 }
 
+/// A controller's model: the 3-RPR `Robot` or a member of the family (`Mechanism`), each the
+/// core's [`ControlModel`] (the match only forwards).
+#[derive(Clone)]
+pub(crate) enum AnyModel {
+    Robot(core::Robot),
+    Mechanism(core::Mechanism),
+}
+
+impl AnyModel {
+    /// `model` as a Robot or a Mechanism, else a `ValueError` naming it.
+    fn of(model: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(r) = model.cast::<PyRobot>() {
+            Ok(Self::Robot(r.get().inner.clone()))
+        } else if let Ok(m) = model.cast::<crate::family::PyMechanism>() {
+            Ok(Self::Mechanism(m.get().inner.clone()))
+        } else {
+            Err(value(format!(
+                "model must be an rpr3.Robot or an rpr3.Mechanism, got {}",
+                model
+                    .get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
+            )))
+        }
+    }
+    /// Its legs' kinds (`"RPR"` ×3 for a Robot).
+    pub(crate) fn kinds(&self) -> [&'static str; 3] {
+        match self {
+            Self::Robot(_) => ["RPR"; 3],
+            Self::Mechanism(m) => m.kinds().map(|k| k.name()),
+        }
+    }
+}
+
+macro_rules! forward {
+    ($self:ident, $m:ident => $e:expr) => {
+        match $self {
+            AnyModel::Robot($m) => $e,
+            AnyModel::Mechanism($m) => $e,
+        }
+    };
+}
+
+impl ControlModel for AnyModel {
+    fn actuated_and_jacobian(&self, pose: &Pose) -> Result<(Vec3, Mat3), core::KinematicsError> {
+        forward!(self, m => ControlModel::actuated_and_jacobian(m, pose))
+    }
+    fn kinematic_terms(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+    ) -> Result<(Vec3, Mat3, Vec3), core::KinematicsError> {
+        forward!(self, m => m.kinematic_terms(pose, velocity))
+    }
+    fn dynamic_terms(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+    ) -> Result<DynamicTerms, core::KinematicsError> {
+        forward!(self, m => m.dynamic_terms(pose, velocity))
+    }
+    fn singularity_measure_at(&self, pose: &Pose, jacobian: &Mat3) -> f64 {
+        forward!(self, m => m.singularity_measure_at(pose, jacobian))
+    }
+    fn inverse_dynamics(
+        &self,
+        pose: &Pose,
+        velocity: &Vec3,
+        acceleration: &Vec3,
+        wrench: &Vec3,
+    ) -> Result<Vec3, core::KinematicsError> {
+        forward!(self, m => ControlModel::inverse_dynamics(m, pose, velocity, acceleration, wrench))
+    }
+}
+
 /// A computed-torque controller class: the core controller `$core` on a shared reference,
 /// built from `(model, reference, kp=None, kv=None)`.
 macro_rules! computed_torque {
@@ -498,7 +574,7 @@ macro_rules! computed_torque {
         $(#[$doc])*
         #[pyclass(name = $name, module = "rpr3", frozen)]
         pub struct $ty {
-            inner: core::control::$core<Shared>,
+            inner: core::control::$core<Shared, AnyModel>,
             reference: Py<PyReference>,
         }
 
@@ -508,16 +584,17 @@ macro_rules! computed_torque {
             #[pyo3(signature = (model, reference, kp=None, kv=None))]
             fn new(
                 py: Python<'_>,
-                model: &PyRobot,
+                model: &Bound<'_, PyAny>,
                 reference: Bound<'_, PyAny>,
                 kp: Option<Bound<'_, PyAny>>,
                 kv: Option<Bound<'_, PyAny>>,
             ) -> PyResult<Self> {
+                let model = AnyModel::of(model)?;
                 let r = to_reference(py, &reference)?;
                 let g = gains_or_default(kp, kv)?;
                 Ok(Self {
                     inner: core::control::$core {
-                        model: model.inner.clone(),
+                        model,
                         reference: Shared(r.clone_ref(py)),
                         gains: g,
                     },
@@ -532,7 +609,7 @@ macro_rules! computed_torque {
 computed_torque!(
     /// Computed torque in joint space (docs/model.md §8, the report's quasi-velocity form):
     /// with an exact model the joint errors obey q̃̈ + Kv q̃̇ + Kp q̃ = 0. ``model``: the
-    /// controller's robot model (may differ from the plant's); ``reference``: as for
+    /// controller's model, a Robot or a Mechanism (may differ from the plant's but has its leg kinds); ``reference``: as for
     /// ``clik``; ``kp``, ``kv``: a number, (3,) or (3, 3) (default the report's 20 and 10).
     /// Call it as ``controller(t, pose, velocity)``; pass it as the ``force`` of
     /// ``rpr3.simulate`` (use ``hold=True`` for a sampled controller). Raises
@@ -555,7 +632,7 @@ computed_torque!(
 /// ``feedforward=True`` plus the reference's inverse dynamics.
 #[pyclass(name = "PdGravity", module = "rpr3", frozen)]
 pub struct PyPdGravity {
-    inner: core::control::PdGravity<Shared>,
+    inner: core::control::PdGravity<Shared, AnyModel>,
     reference: Py<PyReference>,
 }
 
@@ -565,17 +642,18 @@ impl PyPdGravity {
     #[pyo3(signature = (model, reference, kp=None, kv=None, feedforward=false))]
     fn new(
         py: Python<'_>,
-        model: &PyRobot,
+        model: &Bound<'_, PyAny>,
         reference: Bound<'_, PyAny>,
         kp: Option<Bound<'_, PyAny>>,
         kv: Option<Bound<'_, PyAny>>,
         feedforward: bool,
     ) -> PyResult<Self> {
+        let model = AnyModel::of(model)?;
         let r = to_reference(py, &reference)?;
         let g = gains_or_default(kp, kv)?;
         Ok(Self {
             inner: core::control::PdGravity {
-                model: model.inner.clone(),
+                model,
                 reference: Shared(r.clone_ref(py)),
                 gains: g,
                 feedforward,
@@ -627,6 +705,32 @@ impl<'py> Builtin<'py> {
                 c.inner.reports.push(rep);
                 Ok(rep.applied)
             }
+        }
+    }
+
+    /// The kinds of its model's legs (the limited controller's model is a 3-RPR).
+    pub(crate) fn kinds(&self) -> [&'static str; 3] {
+        match self {
+            Self::Joint(c) => c.inner.model.kinds(),
+            Self::Operational(c) => c.inner.model.kinds(),
+            Self::Pd(c) => c.inner.model.kinds(),
+            Self::Limited(_) => ["RPR"; 3],
+        }
+    }
+
+    /// A `ValueError` unless its model's legs are of `plant`'s kinds (its efforts are then the
+    /// plant's actuated efforts).
+    pub(crate) fn check_plant(&self, plant: [&'static str; 3]) -> PyResult<()> {
+        let kinds = self.kinds();
+        if kinds == plant {
+            Ok(())
+        } else {
+            Err(value(format!(
+                "force: the controller's model has legs {} and the simulated robot {}: its \
+                 efforts would not be this robot's actuated efforts",
+                kinds.join("-"),
+                plant.join("-")
+            )))
         }
     }
 

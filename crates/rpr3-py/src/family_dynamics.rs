@@ -296,9 +296,12 @@ impl PyMechanism {
     }
 
     /// Simulate from ``x0``, ``xd0`` for ``duration`` under the actuated efforts ``tau``,
-    /// recording every ``dt`` (docs/model.md §12). ``tau``: a callable ``(t, x, xd) -> (3,)``
-    /// (called at every integrator stage, or once per step with ``hold=True``), a constant (3,)
-    /// array, or an (N, 3) array of samples held over each step; None: no effort.
+    /// recording every ``dt`` (docs/model.md §12). ``tau``: a built-in controller
+    /// (``JointComputedTorque``, ``OperationalComputedTorque``, ``PdGravity`` whose ``model`` is a
+    /// Mechanism with this one's leg kinds: the loop runs in Rust), a callable
+    /// ``(t, x, xd) -> (3,)`` (called at every integrator stage, or once per step with
+    /// ``hold=True``), a constant (3,) array, or an (N, 3) array of samples held over each
+    /// step; None: no effort.
     /// ``method``: "rk4" (fixed step dt) or "dopri5" (``rtol``/``atol``, adaptive between
     /// output times). ``enforce_limits``: stop when a leg leaves its range. ``wrench``: a
     /// constant platform wrench.
@@ -346,7 +349,20 @@ impl PyMechanism {
         rpr3_core::reference::output_steps(duration, dt).map_err(crate::errors::held)?;
         let m = &self.inner;
         let mut err: Option<PyErr> = None;
+        let builtin = match &tau {
+            Some(f) => crate::control::Builtin::of(f)?,
+            None => None,
+        };
         let result = match tau {
+            // A built-in controller: the whole loop in Rust, no Python call per step.
+            Some(_) if builtin.is_some() => {
+                let mut c = builtin.expect("checked");
+                c.check_plant(m.kinds().map(|k| k.name()))?;
+                let law = |t: f64, x: &Pose, v: &Vec3| c.control(t, x, v);
+                let res = m.simulate(&x0, &v0, law, &settings);
+                c.reference_error()?;
+                res
+            }
             Some(f) if f.is_callable() => {
                 let law = |t: f64, x: &Pose, v: &Vec3| call_force(py, &f, "tau", t, x, v, &mut err);
                 m.simulate(&x0, &v0, law, &settings)

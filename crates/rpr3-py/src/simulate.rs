@@ -234,6 +234,9 @@ pub fn simulate<'py>(
         Some(f) => crate::control::Builtin::of(f)?,
         None => None,
     };
+    if let Some(b) = &builtin {
+        b.check_plant(["RPR"; 3])?;
+    }
     let result = match force {
         // A built-in controller: the whole loop in Rust, no Python call per step.
         Some(_) if builtin.is_some() => {

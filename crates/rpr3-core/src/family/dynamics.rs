@@ -15,7 +15,7 @@ use crate::domain::check_result;
 use crate::dynamics::solve_spd3;
 use crate::error::{KinematicsError, ModelError};
 use crate::kinematics::{SINGULAR_MEASURE, check_finite};
-use crate::leg::{Leg, LegInertia, LegKind, LinkInertia, leg_dynamics};
+use crate::leg::{Leg, LegInertia, LegKind, LegPoint, LinkInertia, leg_dynamics};
 use crate::math::{Mat3, Pose, Vec2, Vec3, sin_cos};
 use crate::robot::{LegParameters, PlatformParameters, Robot};
 
@@ -163,7 +163,19 @@ impl Mechanism {
         check_finite("wrench", wrench)?;
         // The legs' points without the RRR angles' values (the elbows are what the bodies need).
         let p = self.points_with::<false>(pose, self.legs.map(|l| l.working_mode))?;
-        let (_, j) = super::jacobian_of(&p)?;
+        self.dynamics_at(&p, pose, velocity, wrench)
+    }
+
+    /// [`Self::minimal_dynamics`] from the legs' points at `pose` (`velocity`, `wrench`
+    /// checked by the caller).
+    pub(crate) fn dynamics_at(
+        &self,
+        p: &[LegPoint; 3],
+        pose: &Pose,
+        velocity: &Vec3,
+        wrench: &Vec3,
+    ) -> Result<FamilyDynamics, KinematicsError> {
+        let (_, j) = super::jacobian_of(p)?;
         let sc = sin_cos(pose[2]);
         let pe = &self.inertia.platform;
         let g = self.inertia.gravity;
@@ -226,6 +238,15 @@ impl Mechanism {
     ) -> Result<Vec3, KinematicsError> {
         check_finite("force", force)?;
         let d = self.minimal_dynamics(pose, velocity, wrench)?;
+        self.accelerations(&d, force)
+    }
+
+    /// `ẍ = M⁻¹(Jᵀτ − h)` of computed dynamics `d` for efforts `force`.
+    pub(crate) fn accelerations(
+        &self,
+        d: &FamilyDynamics,
+        force: &Vec3,
+    ) -> Result<Vec3, KinematicsError> {
         let m = &d.mass;
         let upper = [
             m[(0, 0)],

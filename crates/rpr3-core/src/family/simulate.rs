@@ -12,6 +12,7 @@
 use super::Mechanism;
 use crate::error::KinematicsError;
 use crate::integrate::{AdaptiveStats, dopri5_advance, rk4_step};
+use crate::kinematics::check_finite;
 use crate::math::{Pose, Vec3};
 use crate::simulate::{
     ForceError, ForceLaw, ForceSampling, Form, Method, SimulationError, SimulationSettings,
@@ -161,10 +162,18 @@ impl Mechanism {
                 }
                 Err(e) => return Err(fail(SimulationError::Force { t, message: e.0 }, tr)),
             };
-            let sample = self.minimal_dynamics(&x, &v, &w).and_then(|d| {
-                let acc = self.forward_dynamics(&x, &v, &tau, &w)?;
-                Ok((d, acc, self.inverse_kinematics(&x)?))
-            });
+            // One pass over the legs (with the actuated angles) for q, M, h and ẍ.
+            let sample = check_finite("velocity", &v)
+                .and_then(|_| self.points(&x))
+                .and_then(|p| {
+                    let d = self.dynamics_at(&p, &x, &v, &w)?;
+                    let acc = self.accelerations(&d, &tau)?;
+                    Ok((
+                        d,
+                        acc,
+                        Vec3::new(p[0].actuated, p[1].actuated, p[2].actuated),
+                    ))
+                });
             let (d, acc, q) = match sample {
                 Ok(s) => s,
                 Err(error) => return Err(fail(SimulationError::Dynamics { t, error }, tr)),
