@@ -93,9 +93,11 @@ pub struct DynamicTerms {
 }
 
 impl ControlModel for Robot {
+    #[inline]
     fn actuated_and_jacobian(&self, pose: &Pose) -> Result<(Vec3, Mat3), KinematicsError> {
         self.lengths_and_jacobian(pose)
     }
+    #[inline]
     fn kinematic_terms(
         &self,
         pose: &Pose,
@@ -109,6 +111,7 @@ impl ControlModel for Robot {
             s.jacobian_derivative() * velocity,
         ))
     }
+    #[inline]
     fn dynamic_terms(&self, pose: &Pose, velocity: &Vec3) -> Result<DynamicTerms, KinematicsError> {
         // One per-state pass for M, h, J_A, q and J̇_A.
         let s = self.state(pose, velocity)?;
@@ -121,9 +124,11 @@ impl ControlModel for Robot {
             bias: d.bias,
         })
     }
+    #[inline]
     fn singularity_measure_at(&self, _pose: &Pose, jacobian: &Mat3) -> f64 {
         self.singularity_measure(jacobian)
     }
+    #[inline]
     fn inverse_dynamics(
         &self,
         pose: &Pose,
@@ -136,9 +141,11 @@ impl ControlModel for Robot {
 }
 
 impl ControlModel for Mechanism {
+    #[inline]
     fn actuated_and_jacobian(&self, pose: &Pose) -> Result<(Vec3, Mat3), KinematicsError> {
         Mechanism::actuated_and_jacobian(self, pose)
     }
+    #[inline]
     fn kinematic_terms(
         &self,
         pose: &Pose,
@@ -148,6 +155,7 @@ impl ControlModel for Mechanism {
         let bias = self.actuated_accelerations(pose, velocity, &Vec3::zeros())?;
         Ok((q, j, bias))
     }
+    #[inline]
     fn dynamic_terms(&self, pose: &Pose, velocity: &Vec3) -> Result<DynamicTerms, KinematicsError> {
         let (q, j, actuated_bias) = self.kinematic_terms(pose, velocity)?;
         let d = self.minimal_dynamics(pose, velocity, &Vec3::zeros())?;
@@ -159,9 +167,11 @@ impl ControlModel for Mechanism {
             bias: d.bias,
         })
     }
+    #[inline]
     fn singularity_measure_at(&self, pose: &Pose, _jacobian: &Mat3) -> f64 {
         self.type2_measure(pose).unwrap_or(0.0)
     }
+    #[inline]
     fn inverse_dynamics(
         &self,
         pose: &Pose,
