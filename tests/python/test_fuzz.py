@@ -165,6 +165,13 @@ def _fixtures(tmp: pathlib.Path) -> dict[str, Any]:
         "jct": cached("jct", lambda: rpr3.JointComputedTorque(robot, ref)),
         "oct": cached("oct", lambda: rpr3.OperationalComputedTorque(robot, ref)),
         "pd": cached("pd", lambda: rpr3.PdGravity(robot, ref, feedforward=True)),
+        "oct_rrr": cached(
+            "oct_rrr",
+            lambda: rpr3.OperationalComputedTorque(
+                rpr3.Mechanism.reference_rrr(),
+                rpr3.Reference.constant(rpr3.Mechanism.reference_rrr().home_pose),
+            ),
+        ),
         "limited": cached("lim", lambda: rpr3.LimitedOperational(robot, ref, 50.0)),
         "trajectory": cached(
             "traj", lambda: rpr3.simulate(robot, home, np.zeros(3), [1.0, 0.0, -1.0], 0.05)
@@ -435,6 +442,9 @@ def _names_an_argument(e: BaseException, fn: Any, args: tuple, kwargs: dict) -> 
         params = list(inspect.signature(fn).parameters)
     except (TypeError, ValueError):
         return True
+    if params == ["args", "kwargs"] and getattr(fn, "__name__", "") == "__call__":
+        # A controller's call (a type slot: no text signature): its documented parameters.
+        params = ["t", "pose", "velocity"]
     passed = [p for p in params[: len(args)] if p not in ("self", "cls")] + list(kwargs)
     if not passed:
         return True
@@ -1161,9 +1171,10 @@ target(
         min_args=2,
     ),
 )
+CONTROL_MODEL = st.one_of(robot_like(), st.sampled_from([Fx("mechanism"), Fx("mechanism_mixed")]))
 for cls in ["JointComputedTorque", "OperationalComputedTorque", "PdGravity"]:
     target(
-        f"rpr3:{cls}", args(robot_like(), reference_like(), gain_like(), gain_like(), min_args=2)
+        f"rpr3:{cls}", args(CONTROL_MODEL, reference_like(), gain_like(), gain_like(), min_args=2)
     )
 target(
     "rpr3:LimitedOperational",
@@ -1177,7 +1188,7 @@ target(
     ),
     kw(force_min=V(), force_max=V(), horizon=real_or_junk),
 )
-for c in ["jct", "oct", "pd", "limited"]:
+for c in ["jct", "oct", "pd", "limited", "oct_rrr"]:
     target(f"@{c}.__call__", st.tuples(st.one_of(st.floats(0, 20), real_or_junk), P(), V()))
 target("rpr3:scenarios", st.just(()))
 target(
@@ -1638,6 +1649,7 @@ FIXTURE_CLASSES = {
     "reference": "rpr3:Reference",
     "jct": "rpr3:JointComputedTorque",
     "oct": "rpr3:OperationalComputedTorque",
+    "oct_rrr": "rpr3:OperationalComputedTorque",
     "pd": "rpr3:PdGravity",
     "limited": "rpr3:LimitedOperational",
     "trajectory": "rpr3:Trajectory",
