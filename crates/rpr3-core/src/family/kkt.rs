@@ -291,7 +291,7 @@ impl Mechanism {
     }
 
     /// Forward dynamics by the loop-closure (KKT) form in absolute coordinates (the
-    /// [module](self)'s independent route): the same `ẍ` as [`Self::forward_dynamics`] to
+    /// independent route of docs/model.md §12): the same `ẍ` as [`Self::forward_dynamics`] to
     /// round-off. Dense and allocating: a reference, not a hot path.
     ///
     /// Errors: as [`Self::forward_dynamics`]; [`KinematicsError::LegSingular`] where a leg's

@@ -23,7 +23,7 @@ use nalgebra::SVector;
 /// A member's recorded run: one sample per output time `t_k = k·dt`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FamilyTrajectory {
-    /// Times [s].
+    /// Times (s).
     pub t: Vec<f64>,
     /// Platform poses.
     pub pose: Vec<Pose>,
@@ -94,7 +94,11 @@ impl Mechanism {
     ///
     /// Errors: [`SimulationError::InvalidSettings`] for a bad setting (checked before anything
     /// is allocated), [`SimulationError::InitialState`] for a bad or unreachable initial
-    /// state; the stops of the [module](self), each with the samples recorded before it.
+    /// state; [`SimulationError::OutsideRange`] for a leg leaving its range (with
+    /// `enforce_strokes`), [`SimulationError::Dynamics`] for a leg at its type-1 singularity
+    /// or the edge of its reach (the working modes are held: an RRR elbow never flips
+    /// silently), and the integrator's and the force law's stops, each with the samples
+    /// recorded before it.
     pub fn simulate(
         &self,
         pose0: &Pose,
