@@ -649,3 +649,38 @@ fn computed_torque_on_members_follows_the_closed_form_error() {
         );
     }
 }
+
+/// The documented defaults (docs/model.md §12): a member built from its legs has the 3-RPR's
+/// platform; an RPR leg the 3-RPR's cylinder and piston (bars of 60, mass 2 and of 30, mass 1);
+/// RRR links and a PRR distal link uniform bars of mass 1 of their lengths (centre L/2,
+/// inertia L²/12); a PRR slider of mass 1; no gravity, no friction. (The survivors of
+/// `cargo mutants` on family/dynamics.rs: nothing asserted them.)
+#[test]
+fn default_mass_properties_are_the_documented_ones() {
+    let bar = |m: f64, l: f64| LinkInertia {
+        mass: m,
+        com: l / 2.0,
+        inertia: m * l * l / 12.0,
+    };
+    let rrr = Mechanism::reference_rrr();
+    let prr = Mechanism::reference_prr();
+    let rpr = Mechanism::new(*Mechanism::from_robot(&Robot::reference()).legs()).unwrap();
+    for m in [&rrr, &prr, &rpr] {
+        let i = m.inertia();
+        assert_eq!((i.platform.mass, i.platform.inertia), (3.0, 25.0));
+        assert_eq!(i.gravity, Vec2::zeros());
+        for l in &i.legs {
+            assert!(!l.has_damping());
+        }
+    }
+    for l in &rrr.inertia().legs {
+        assert_eq!((l.proximal, l.distal), (bar(1.0, 40.0), bar(1.0, 35.0)));
+    }
+    for l in &prr.inertia().legs {
+        assert_eq!(l.proximal.mass, 1.0);
+        assert_eq!(l.distal, bar(1.0, 40.0));
+    }
+    for l in &rpr.inertia().legs {
+        assert_eq!((l.proximal, l.distal), (bar(2.0, 60.0), bar(1.0, 30.0)));
+    }
+}
